@@ -12,10 +12,11 @@ time from the callback receiving the input that completes an estimate to that es
 being handed to DDS; transport and executor queueing are not included.
 
 Replay throughput (target >= 100x real time, single law): ``replay()`` of
-bags/rig_dry_120kmh, as data time over wall time of the estimator loop with the CSV and bag
-writing (excluding bag reading: the target) and with the bag reading too (reported, with the
-same target shown for reference); the figure (PNG) is timed separately; the estimator alone,
-on samples in memory, for reference.
+bags/rig_dry_120kmh, median of 5 after a warm-up, as data time over wall time of the
+estimator loop until the CSV and the output bag are closed (the writer process has written
+everything; excluding bag reading: the target), with the bag reading too (reported, with the
+same target shown for reference), and of the whole ``replay()`` call (reading, writer start,
+loop, figure); the estimator alone, on samples in memory, for reference.
 
     .venv/bin/python benchmarks/bench_node.py [--seconds 12]
 
@@ -149,31 +150,45 @@ def node_latency(seconds: float) -> tuple[np.ndarray, int]:
 # --- replay throughput -------------------------------------------------------------------
 
 
-def replay_throughput() -> dict[str, float]:
+def replay_throughput(runs: int = 5) -> dict[str, float]:
+    """Median over ``runs`` replays after a warm-up one, each figure on its own."""
     from wheel_rail_adhesion.estimator import AdhesionEstimator
     from wheel_rail_adhesion.recording import open_recording
     from wheel_rail_adhesion.replay import load_configuration, replay
 
+    summaries, calls = [], []
     with tempfile.TemporaryDirectory() as tmp:
-        summary = replay(BAG, params=None, law=None, out_dir=Path(tmp), progress=False)
+        for _ in range(runs + 1):
+            t0 = time.perf_counter()
+            summaries.append(replay(BAG, params=None, law=None, out_dir=Path(tmp),
+                                    progress=False))
+            calls.append(time.perf_counter() - t0)
+    summaries, calls = summaries[1:], calls[1:]
     samples = list(open_recording(BAG).samples())
-    estimator = AdhesionEstimator(*load_configuration(BAG, None, None))
-    t0 = time.perf_counter()
-    for s in samples:
-        estimator.add(s)
-    estimator.flush()
-    alone = time.perf_counter() - t0
-    d = summary.duration
+    alone = []
+    for _ in range(runs):
+        estimator = AdhesionEstimator(*load_configuration(BAG, None, None))
+        t0 = time.perf_counter()
+        for s in samples:
+            estimator.add(s)
+        estimator.flush()
+        alone.append(time.perf_counter() - t0)
+    d = summaries[0].duration
+    read = float(np.median([s.read_seconds for s in summaries]))
+    run = float(np.median([s.run_seconds for s in summaries]))
+    plot = float(np.median([s.plot_seconds for s in summaries]))
     return {
         "duration": d,
-        "law": summary.friction_law,
-        "read": summary.read_seconds,
-        "run": summary.run_seconds,
-        "plot": summary.plot_seconds,
-        "excl": d / summary.run_seconds,
-        "incl": d / (summary.read_seconds + summary.run_seconds),
-        "all": d / (summary.read_seconds + summary.run_seconds + summary.plot_seconds),
-        "alone": d / alone,
+        "law": summaries[0].friction_law,
+        "read": read,
+        "run": run,
+        "plot": plot,
+        "call": float(np.median(calls)),
+        "excl": d / run,
+        "incl": d / float(np.median([s.read_seconds + s.run_seconds for s in summaries])),
+        "all": d / float(np.median(calls)),
+        "alone": d / float(np.median(alone)),
+        "runs": runs,
     }
 
 
@@ -190,8 +205,8 @@ def main() -> int:
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 
+    r = replay_throughput()  # first: the node's DDS threads can outlive rclpy's shutdown
     times, estimates = node_latency(args.seconds)
-    r = replay_throughput()
     ms = 1e3
     p50, p99 = (np.percentile(times, q) for q in (50, 99)) if times.size else (np.inf, np.inf)
     rows = [
@@ -202,13 +217,15 @@ def main() -> int:
         ("node: latency p99 [ms]", f"{p99 * ms:.2f}", f"<= {TARGET_P99 * ms:.0f}",
          p99 <= TARGET_P99),
         ("node: latency max [ms]", f"{times.max() * ms:.2f}" if times.size else "-", "", None),
-        (f"replay ({r['law']}, {r['duration']:.0f} s): excl. bag reading [x real time]",
+        (f"replay ({r['law']}, {r['duration']:.0f} s, median of {r['runs']}): "
+         "excl. bag reading [x real time]",
          f"{r['excl']:.0f}", f">= {TARGET_REPLAY:.0f}", r["excl"] >= TARGET_REPLAY),
         ("replay: incl. bag reading [x real time]", f"{r['incl']:.0f}",
          f"(>= {TARGET_REPLAY:.0f})", None),
-        ("replay: incl. reading and figure [x real time]", f"{r['all']:.0f}", "", None),
-        ("replay: read / run / figure [s]",
-         f"{r['read']:.2f} / {r['run']:.2f} / {r['plot']:.2f}", "", None),
+        ("replay: whole replay() call, incl. figure [x real time]", f"{r['all']:.0f}", "",
+         None),
+        ("replay: read / run / figure / whole call [s]",
+         f"{r['read']:.2f} / {r['run']:.2f} / {r['plot']:.2f} / {r['call']:.2f}", "", None),
         ("estimator alone, samples in memory [x real time]", f"{r['alone']:.0f}", "", None),
     ]
     width = max(len(name) for name, *_ in rows)

@@ -106,6 +106,27 @@ def test_a_single_old_stamp_does_not_reset() -> None:
     assert [a.stamp for a in out] == [100.01] and out[0].brake_torque == 1.0
 
 
+def test_a_flood_of_one_stale_message_does_not_reset() -> None:
+    """A backlog of one repeated message far behind the clock is no restarted clock."""
+    al = InputAligner(["a1"], backward_jump=1.0)
+    feed(al, [speed(100.0, 30.0), torque(100.0, 1.0), wheel(100.01)])
+    results = [al.add(wheel(98.0)) for _ in range(50)]
+    assert {r.rejected for r in results} == {"stale_stamp"}
+    assert not any(r.reset for r in results)
+    out = feed(al, [speed(100.02, 30.0), torque(100.02, 1.0)])
+    assert [a.stamp for a in out] == [100.01]
+
+
+def test_one_channel_lagging_far_behind_does_not_reset() -> None:
+    """A wheel-speed backlog delivered late (> backward_jump behind the other channels) is
+    refused sample by sample, never taken for a restarted clock."""
+    al = InputAligner(["a1"], backward_jump=1.0)
+    feed(al, [speed(100.0, 30.0), torque(100.0, 1.0), wheel(100.01)])
+    results = [al.add(wheel(98.0 + 0.005 * k)) for k in range(1, 40)]
+    assert {r.rejected for r in results} == {"stale_stamp"}
+    assert not any(r.reset for r in results)
+
+
 def test_vehicle_speed_serves_every_axle() -> None:
     al = InputAligner(["a1", "a2"])
     out = feed(al, [speed(0.0, 30.0), torque(0.0, 1.0, "a1"), torque(0.0, 2.0, "a2"),

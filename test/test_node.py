@@ -31,6 +31,7 @@ from conftest import BAGS, recording_samples
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped, Vector3Stamped
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -251,6 +252,17 @@ def error_messages(diagnostics: list[DiagnosticArray]) -> str:
     )
 
 
+def drained(probe: Probe, since: int, at_least: int) -> bool:
+    """The node's out_of_order count has reached ``at_least`` and stayed the same in its
+    last three reports since report ``since`` (0.2 s apart): it has worked off its input
+    queue."""
+    counts = []
+    for report in probe.diagnostics_after(since)[-3:]:
+        values = {kv.key: kv.value for kv in report.status[0].values}
+        counts.append(int(values.get("out_of_order", 0)))
+    return len(counts) == 3 and counts[0] >= at_least and len(set(counts)) == 1
+
+
 def test_bad_inputs_are_reported_and_the_node_carries_on(probe: Probe, start_node) -> None:
     node = start_node("diagnostics_period:=0.2")
     messages = recorded_messages(5.0)
@@ -279,9 +291,14 @@ def test_bad_inputs_are_reported_and_the_node_carries_on(probe: Probe, start_nod
         probe.publish(channel, msg)
     time.sleep(0.3)
     flood = joint_state_message(t - 0.2, WHEEL_SPEED, {"wheelset_1": 72.0})
+    flood_start = len(probe.diagnostics_after(0))
     for _ in range(3000):  # a flood of stale repeats, more than the input queue holds
         probe.publish(WHEEL_SPEED, flood)
-    time.sleep(0.5)
+    # all of it delivered (reliable QoS: the node's reader acknowledged it), then worked
+    # off; the rest of the recording would otherwise queue up behind the flood on
+    # wheel_speed and arrive far behind the other channels, where it is refused as stale
+    assert probe.publishers[WHEEL_SPEED].wait_for_all_acked(Duration(seconds=20))
+    wait_for(lambda: drained(probe, flood_start, 500), 20, "the node to work off the flood")
     assert node.alive(), node.output()
 
     count = probe.limit_count()

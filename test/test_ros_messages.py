@@ -28,6 +28,7 @@ from wheel_rail_adhesion.ros_messages import (
     samples_from_joint_state,
     seconds_to_nanoseconds,
     seconds_to_stamp,
+    serialize,
     stamp_to_seconds,
     twist_message,
 )
@@ -176,8 +177,8 @@ def test_recorded_messages_give_exactly_the_recording_readers_samples() -> None:
 
 
 def test_limit_message_is_what_a_controller_reads_in_one_line() -> None:
-    msg = limit_message(ESTIMATE)
-    assert isinstance(msg, Vector3Stamped)
+    """A controller subscribes with rclpy: what it receives is the published bytes."""
+    msg = deserialize_message(serialize(limit_message(ESTIMATE)), Vector3Stamped)
     mu_max = msg.vector.x
     assert mu_max == ESTIMATE.adhesion_limit
     assert msg.vector.y == ESTIMATE.adhesion_limit_std
@@ -186,17 +187,26 @@ def test_limit_message_is_what_a_controller_reads_in_one_line() -> None:
     assert stamp_to_seconds(msg.header.stamp) == pytest.approx(ESTIMATE.stamp, abs=5e-7)
 
 
-def test_limit_message_survives_serialisation_by_rclpy_and_rosbags() -> None:
-    raw = serialize_message(limit_message(ESTIMATE))
-    assert deserialize_message(raw, Vector3Stamped).vector.x == ESTIMATE.adhesion_limit
-    decoded = ros2_typestore().deserialize_cdr(raw, "geometry_msgs/msg/Vector3Stamped")
-    assert decoded.vector.x == ESTIMATE.adhesion_limit and decoded.header.frame_id == "wheelset_1"
+def test_output_bytes_are_the_cdr_rclpy_writes_and_always_the_same() -> None:
+    """Same layout as rclpy's serialiser (same length, same message after a round trip
+    through rclpy), but deterministic: rclpy leaves the padding bytes uninitialised."""
+    raw = serialize(limit_message(ESTIMATE))
+    assert raw == serialize(limit_message(ESTIMATE))
+    decoded = deserialize_message(raw, Vector3Stamped)
+    assert decoded.vector.x == ESTIMATE.adhesion_limit
+    assert decoded.header.frame_id == "wheelset_1"
+    by_rclpy = serialize_message(decoded)
+    assert len(by_rclpy) == len(raw)
+    again = ros2_typestore().deserialize_cdr(by_rclpy, "geometry_msgs/msg/Vector3Stamped")
+    assert again == limit_message(ESTIMATE)
+    full = serialize(estimate_message(ESTIMATE))
+    assert len(serialize_message(deserialize_message(full, DiagnosticArray))) == len(full)
 
 
 @pytest.mark.parametrize("status", ["ok", "not_excited", "low_confidence"])
 def test_estimate_message_round_trips_every_field_exactly(status: str) -> None:
     estimate = replace(ESTIMATE, status=status)
-    msg = deserialize_message(serialize_message(estimate_message(estimate)), DiagnosticArray)
+    msg = deserialize_message(serialize(estimate_message(estimate)), DiagnosticArray)
     (entry,) = msg.status
     assert entry.name == "wheelset_1"
     assert entry.hardware_id == "polach_exponential"

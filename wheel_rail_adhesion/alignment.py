@@ -98,8 +98,8 @@ class _Channel:
 
 
 JUMP_CONFIRMATION = 3
-"""Samples in a row behind the data clock by more than ``backward_jump`` that confirm a
-restarted clock."""
+"""Distinct samples in a row, stamps running forward and from more than one channel, behind
+the data clock by more than ``backward_jump``, that confirm a restarted clock."""
 
 
 class InputAligner:
@@ -108,9 +108,10 @@ class InputAligner:
     ``alignment_delay`` [s]: how long past a wheel-speed stamp to wait for a late channel.
     ``stale_timeout`` [s]: the oldest a held value, or the widest gap interpolated across,
     may be. ``backward_jump`` [s]: samples this much older than the data clock are taken
-    as a restarted clock (a looping bag) once ``JUMP_CONFIRMATION`` of them come in a row;
-    a lone one is refused as ``stale_stamp``, so one badly stamped message cannot wipe the
-    state.
+    as a restarted clock (a looping bag) once ``JUMP_CONFIRMATION`` distinct ones with
+    forward-running stamps, from more than one channel, come in a row; others are refused
+    as ``stale_stamp``, so neither one badly stamped message, nor a flood of one stale
+    message, nor one channel lagging far behind the others can wipe the state.
     """
 
     def __init__(
@@ -140,7 +141,7 @@ class InputAligner:
         self._torque = {a: _Channel() for a in self.axles}
         self._pending = {a: _Channel() for a in self.axles}
         self._last_emitted = dict.fromkeys(self.axles, -math.inf)
-        self._backward_run = 0
+        self._backward_run: list[tuple[str, str | None, float]] = []
 
     def last_wheel_speed_stamp(self, axle: str) -> float:
         """Stamp [s] of the newest wheel-speed sample emitted or pending for ``axle``."""
@@ -149,30 +150,39 @@ class InputAligner:
 
     def add(self, sample: Sample) -> AlignerResult:
         """Take one sample; return the aligned samples it completes, or why it was refused."""
-        result = AlignerResult()
         reason = self._validate(sample)
         if reason is not None:
-            result.rejected = reason
-            return result
+            return AlignerResult(rejected=reason)
+        reset = False
         if sample.stamp < self.clock - self.backward_jump:
-            self._backward_run += 1
-            if self._backward_run < JUMP_CONFIRMATION:
-                result.rejected = "stale_stamp"
-                return result
+            if not self._continues_restart(sample):
+                return AlignerResult(rejected="stale_stamp")
             self.reset()
-            result.reset = True
-        else:
-            self._backward_run = 0
+            reset = True
+        elif self._backward_run:
+            self._backward_run = []
         if not self._insert(sample):
-            result.rejected = "duplicate_stamp"
-            return result
+            return AlignerResult(rejected="duplicate_stamp")
         if sample.stamp > self.clock:
             self.clock = sample.stamp
-        pending = self._pending
-        for axle in self.axles:  # any newer stamp may release samples waiting on the clock
-            if pending[axle].stamps:
-                result.aligned.extend(self._emit(axle))
-        return result if result.aligned or result.reset else _NOTHING
+        aligned: list[AlignedSample] = []
+        for axle, pending in self._pending.items():  # a newer stamp may release waiting samples
+            if pending.stamps:
+                aligned += self._emit(axle)
+        return AlignerResult(aligned, reset=reset) if aligned or reset else _NOTHING
+
+    def _continues_restart(self, sample: Sample) -> bool:
+        """Whether ``sample``, far behind the data clock, confirms a restarted clock: the
+        JUMP_CONFIRMATION-th in a row of distinct samples whose stamps run forward, from
+        more than one channel. Neither a flood of one stale message nor the backlog of one
+        lagging channel (its samples come between the others' current ones) does."""
+        key = (sample.channel, sample.axle, sample.stamp)
+        run = self._backward_run
+        if run and key != run[-1] and sample.stamp >= run[-1][2]:
+            run.append(key)
+        else:
+            self._backward_run = run = [key]
+        return len(run) >= JUMP_CONFIRMATION and len({k[0] for k in run}) > 1
 
     def flush(self) -> list[AlignedSample]:
         """Emit everything still pending (end of a recording), holding the last values."""
@@ -208,8 +218,10 @@ class InputAligner:
         while pending.stamps:
             t = pending.stamps[0]
             v = self._value_at(self._vehicle, t, final)
+            if v is None:  # vehicle speed (the slower channel) first: it waits most often
+                break
             tb = self._value_at(torque, t, final)
-            if v is None or tb is None:
+            if tb is None:
                 break
             stale = _STALE_NAMES[v[1], tb[1]]
             out.append(AlignedSample(t, axle, pending.values[0], v[0], tb[0], stale))

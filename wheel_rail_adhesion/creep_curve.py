@@ -13,6 +13,7 @@ from collections.abc import Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.special import expit
 
 from .contact import ContactPatch
 from .friction_laws import FRICTION_LAWS, FrictionLaw
@@ -79,13 +80,12 @@ class CreepCurve:
 
     def physical(self, u: ArrayLike) -> Array:
         """Physical parameter values of unbounded vectors ``u`` (shape (..., dim))."""
-        # the maps of Parameter.from_unbounded, for all parameters at once (hot path)
-        u = np.minimum(np.maximum(u, -700.0), 700.0)  # np.clip, without its call overhead
-        e = np.exp(-u)
+        # the maps of Parameter.from_unbounded, for all parameters at once (hot path);
+        # expit(u) = 1/(1 + exp(-u)) without overflow
         if self._all_logistic:
-            return self._lower + self._span / (1.0 + e)
-        logistic = self._lower + self._span / (1.0 + e)
-        exponential = self._lower + 1.0 / e
+            return self._lower + self._span * expit(u)
+        logistic = self._lower + self._span * expit(u)
+        exponential = self._lower + np.exp(np.minimum(u, 700.0))
         return np.where(self._logistic, logistic, np.where(self._exponential, exponential, u))
 
     def as_dict(self, u: ArrayLike) -> dict[str, float]:

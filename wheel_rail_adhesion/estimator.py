@@ -22,6 +22,7 @@ from .config_keys import ESTIMATOR_KEYS
 from .contact import ContactPatch
 from .creep_curve import CreepCurve
 from .effects import EFFECTS
+from .estimates import AdhesionEstimate, AxleStatus, Output
 from .friction_laws import FRICTION_LAWS
 from .law_bank import LawBank
 from .law_filter import FilterSettings
@@ -151,32 +152,6 @@ class EstimatorConfig:
 
 
 @dataclass(frozen=True, slots=True)
-class AdhesionEstimate:
-    """What the estimator publishes for one axle at ``stamp`` [s] (sensor clock).
-
-    adhesion_limit: predicted peak adhesion coefficient mu_max at the current speed [-];
-    adhesion_limit_std: its standard deviation [-]; optimal_creepage: s at mu_max [-];
-    creepage, adhesion: the measured s and mu [-]; vehicle_speed V [m/s];
-    friction_law: the most probable law and law_probability its probability [-];
-    status: "ok", "not_excited" (|s| has not yet reached half of s_opt: the limit is an
-    extrapolation) or "low_confidence" (sigma above 10 % of the limit).
-    """
-
-    stamp: float
-    axle: str
-    vehicle_speed: float
-    creepage: float
-    adhesion: float
-    adhesion_limit: float
-    adhesion_limit_std: float
-    optimal_creepage: float
-    optimal_creepage_std: float
-    friction_law: str
-    law_probability: float
-    status: str
-
-
-@dataclass(frozen=True, slots=True)
 class Innovation:
     """One filter's innovation at a measurement: y = mu_meas - mu_predicted [-] (the
     one-step-ahead prediction error), its variance S, NIS = y^2/S, and whether the gate
@@ -191,19 +166,6 @@ class Innovation:
     nis: float
     accepted: bool
 
-
-@dataclass(frozen=True, slots=True)
-class AxleStatus:
-    """No estimate for ``axle`` at ``stamp`` [s]: ``reason`` is 'stale', 'standstill' or
-    'gap'; ``channels`` names the stale inputs."""
-
-    stamp: float
-    axle: str
-    reason: str
-    channels: tuple[str, ...] = ()
-
-
-Output = AdhesionEstimate | AxleStatus
 
 _TUNING_KEYS = frozenset(k.name for k in ESTIMATOR_KEYS if k.runtime)
 

@@ -100,7 +100,7 @@ class LawFilter:
         # rows of one vectorised evaluation: the mean, one forward step per parameter, and
         # the mean at a slightly larger creepage for the local slope dmu/ds
         self._state_steps = np.vstack([np.zeros(n), np.eye(n) * _JACOBIAN_STEP, np.zeros(n)])
-        self._creepage_steps = np.r_[np.zeros(n + 1), 1.0]
+        self._creepage_steps = _CREEPAGE_STEP * np.r_[np.zeros(n + 1), 1.0]
         self._identity = np.eye(n)
         self.retune(settings or FilterSettings())
         self.reset()
@@ -190,7 +190,7 @@ class LawFilter:
         ds = sign * _CREEPAGE_STEP
         mu = sign * self.curve.adhesion_magnitude(
             self._ekf.x + self._state_steps,
-            abs(m.creepage) + _CREEPAGE_STEP * self._creepage_steps,
+            abs(m.creepage) + self._creepage_steps,
             m.vehicle_speed,
             float(friction_scale),
         )

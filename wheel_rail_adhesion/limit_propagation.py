@@ -10,6 +10,7 @@ is the honest sigma of the limit — large before the peak has been approached, 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,6 +53,8 @@ class LimitPropagator:
         self._points = MerweScaledSigmaPoints(curve.dim, alpha=1.0, beta=2.0, kappa=0.0)
         n = curve.dim
         self._spread = self._points.alpha**2 * (n + self._points.kappa)  # lambda + n
+        # flat index of (sigma point, grid point - 1 .. + 1) at grid index 0, per row
+        self._stencil = (np.arange(2 * n + 1) * points)[:, None] + self._neighbours
 
     def propagate(
         self, mean: Array, cov: Array, vehicle_speed: float, friction_scale: float = 1.0
@@ -68,8 +71,8 @@ class LimitPropagator:
         outputs[:, 0], outputs[:, 1] = self._global_peak(mu)
         m, c = unscented_transform(outputs, self._points.Wm, self._points.Wc)
         return LimitEstimate(
-            float(m[0]), float(np.sqrt(max(c[0, 0], 0.0))),
-            float(m[1]), float(np.sqrt(max(c[1, 1], 0.0))),
+            float(m[0]), math.sqrt(max(float(c[0, 0]), 0.0)),
+            float(m[1]), math.sqrt(max(float(c[1, 1]), 0.0)),
         )
 
 
@@ -78,7 +81,7 @@ class LimitPropagator:
         Wm, Wc apply), in one vectorised expression instead of its loop over dimensions:
         the mean, then mean +- the rows of the factor of (lambda + n) P."""
         rows = np.linalg.cholesky(self._spread * cov).T
-        return np.vstack([mean, mean + rows, mean - rows])
+        return np.concatenate((mean[None, :], mean + rows, mean - rows))
 
     def _global_peak(self, mu: Array) -> tuple[Array, Array]:
         """Global maximum of each row of ``mu`` on the log grid and its creepage, refined by
@@ -89,13 +92,12 @@ class LimitPropagator:
         and grid point, nothing else. :func:`~wheel_rail_adhesion.adhesion_limit.
         adhesion_limit` is the full analysis (first peak, saturation) for reports.
         """
-        n_rows, n_cols = mu.shape
-        i = np.minimum(np.maximum(mu.argmax(axis=1), 1), n_cols - 2)  # interior index
-        left, mid, right = mu.ravel()[(np.arange(n_rows) * n_cols + i)[:, None]
-                                      + self._neighbours].T
+        i = np.minimum(np.maximum(mu.argmax(axis=1), 1), mu.shape[1] - 2)  # interior index
+        left, mid, right = mu.ravel()[self._stencil + i[:, None]].T
+        slope = left - right
         curvature = np.minimum(left - 2.0 * mid + right, -1e-300)  # <= 0 at a grid maximum
-        offset = np.minimum(np.maximum(0.5 * (left - right) / curvature, -1.0), 1.0)
-        peak = np.maximum(mid - 0.25 * (left - right) * offset, mid)
+        offset = np.minimum(np.maximum(0.5 * slope / curvature, -1.0), 1.0)
+        peak = np.maximum(mid - 0.25 * slope * offset, mid)
         creepage = self._grid[i] * np.exp(offset * self._step)
         return peak, creepage
 

@@ -62,6 +62,7 @@ from .ros_messages import (
     limit_message,
     sample_from_twist,
     samples_from_joint_state,
+    serialize,
 )
 from .samples import BRAKE_TORQUE, CHANNELS, VEHICLE_SPEED, WHEEL_SPEED, Sample
 
@@ -277,8 +278,8 @@ class AdhesionEstimatorNode(Node):
         """Publish each estimate at once on both output topics."""
         for out in outputs:
             if isinstance(out, AdhesionEstimate):
-                self._limit_pub.publish(limit_message(out))
-                self._estimate_pub.publish(estimate_message(out))
+                self._limit_pub.publish(serialize(limit_message(out)))
+                self._estimate_pub.publish(serialize(estimate_message(out)))
         self.reporter.observe(outputs)
 
     # -- time ---------------------------------------------------------------------------
@@ -308,17 +309,16 @@ class AdhesionEstimatorNode(Node):
                     elif (age := (now - last).nanoseconds / 1e9) > timeout:
                         errors.append(f"no {channel} input for {age:.1f} s")
             warnings = [f"waiting for first input on {', '.join(waiting)}"] if waiting else []
-            self._diagnostics_pub.publish(
-                self.reporter.report(
-                    now.nanoseconds / 1e9,
-                    counters=self.estimator.counters + self.errors,
-                    last_rejection=self.estimator.last_rejection,
-                    last_error=self.last_error,
-                    stale=self.estimator.stale_axles(),
-                    input_errors=errors,
-                    input_warnings=warnings,
-                )
+            report = self.reporter.report(
+                now.nanoseconds / 1e9,
+                counters=self.estimator.counters + self.errors,
+                last_rejection=self.estimator.last_rejection,
+                last_error=self.last_error,
+                stale=self.estimator.stale_axles(),
+                input_errors=errors,
+                input_warnings=warnings,
             )
+            self._diagnostics_pub.publish(serialize(report))
         except Exception as err:  # a report must not take the node down either
             self._refuse("callback_error", f"diagnostics: {type(err).__name__}: {err}")
 
@@ -332,6 +332,11 @@ def main(args: list[str] | None = None) -> int:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # Ctrl-C can shut the context down while the executor takes a message; rclpy then
+        # raises from the take ("Unable to convert call argument"). Only then is it noise.
+        if rclpy.ok():
+            raise
     except (NodeConfigurationError, ParameterException) as err:
         print(f"{NODE_NAME}: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 2

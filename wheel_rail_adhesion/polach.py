@@ -42,7 +42,10 @@ def polach_adhesion(
     f = np.maximum(friction, 1e-9)
     eps = (stiffness_ratio * np.asarray(creepage_abs, dtype=float)) / f
     ka_eps = k_A * eps
-    return (2.0 * f / np.pi) * (ka_eps / (1.0 + ka_eps * ka_eps) + np.arctan(np.asarray(k_S) * eps))
+    return (_TWO_OVER_PI * f) * (ka_eps / (1.0 + ka_eps * ka_eps) + np.arctan(k_S * eps))
+
+
+_TWO_OVER_PI = 2.0 / np.pi
 
 
 @dataclass(frozen=True)

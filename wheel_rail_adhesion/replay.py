@@ -9,9 +9,9 @@ AdhesionEstimator`, as the node's callbacks feed it live. Written into ``out_dir
 - ``estimates.csv``: one row per estimate, columns :data:`CSV_COLUMNS`, ``t`` the estimate's
   stamp [s] on the sensor clock, floats written exactly (``repr``);
 - ``estimates_bag/``: a rosbag2 (MCAP, version 9) with the node's output topics
-  ``/adhesion_limit``, ``/adhesion_estimate`` and ``/diagnostics``, built by the node's own
-  :mod:`~wheel_rail_adhesion.ros_messages` functions and serialised by rclpy, so
-  ``ros2 bag play`` replays what the node would have published (receive time = stamp);
+  ``/adhesion_limit``, ``/adhesion_estimate`` and ``/diagnostics``, built and serialised
+  by the node's own :mod:`~wheel_rail_adhesion.ros_messages` functions, so
+  ``ros2 bag play`` replays the bytes the node would have published (receive time = stamp);
 - ``replay.png``: creepage, adhesion and the limit +-2 sigma over time, and the measured
   adhesion-creepage pairs with the fitted creep curve at the final parameters.
 
@@ -23,17 +23,17 @@ is replayed as far as it can be read; then :class:`IncompleteReplayError` names 
 from __future__ import annotations
 
 import argparse
-import csv
-import shutil
 import sys
 import time
 from collections import Counter
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import TYPE_CHECKING
 
 from .config_keys import ESTIMATOR_KEYS, check_value
+from .replay_writer import BAG_NAME, CSV_NAME, BackgroundWriter, WriterError
+from .replay_writer import CSV_COLUMNS as CSV_COLUMNS  # the columns of estimates.csv
 from .rig import RIG_KEYS, load_params_file
 
 if TYPE_CHECKING:
@@ -41,24 +41,9 @@ if TYPE_CHECKING:
     from .rig import RigParameters
     from .samples import Sample
 
-# The estimator, the recording reader, rclpy and matplotlib are imported where they are
-# used: the CLI imports this module to build its parser for every command.
+# The estimator, the recording reader, the messages and matplotlib are imported where used:
+# the CLI imports this module to build its parser for every command.
 
-CSV_COLUMNS = (
-    "t",
-    "axle",
-    "vehicle_speed",
-    "creepage",
-    "adhesion",
-    "adhesion_limit",
-    "adhesion_limit_std",
-    "optimal_creepage",
-    "friction_law",
-)
-"""Columns of estimates.csv: t [s], axle, V [m/s], s [-], mu [-], mu_max [-], its std [-],
-s_opt [-], friction law."""
-CSV_NAME = "estimates.csv"
-BAG_NAME = "estimates_bag"
 PLOT_NAME = "replay.png"
 DIAGNOSTICS_PERIOD = 1.0
 """Data time between two /diagnostics reports in the output bag [s] (the node's default)."""
@@ -178,75 +163,32 @@ def load_configuration(
 # --- outputs ---------------------------------------------------------------------------
 
 
-class _OutputBag:
-    """The output rosbag2: rclpy-serialised messages written raw by rosbags' Writer."""
-
-    def __init__(self, path: Path) -> None:
-        from rclpy.serialization import serialize_message
-        from rosbags.rosbag2 import StoragePlugin, Writer
-
-        from .recording import ros2_typestore
-        from .ros_messages import OUTPUT_TYPES
-
-        if path.exists():  # rosbags never overwrites; a replay replaces its own output
-            shutil.rmtree(path)
-        self._serialize = serialize_message
-        self._writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self._writer.open()
-        store = ros2_typestore()
-        self._connections = {
-            topic: self._writer.add_connection(_absolute(topic), msgtype, typestore=store)
-            for topic, msgtype in OUTPUT_TYPES.items()
-        }
-
-    def write(self, topic: str, stamp_ns: int, message: Any) -> None:
-        self._writer.write(self._connections[topic], stamp_ns, self._serialize(message))
-
-    def close(self) -> None:
-        self._writer.close()
-
-
-def _absolute(topic: str) -> str:
-    return topic if topic.startswith("/") else f"/{topic}"
-
-
 class _Outputs:
-    """CSV rows, bag messages and plot series, written as the estimator produces them."""
+    """What the replay keeps of its estimates — the plot series, counts, the latest
+    estimate per axle, the diagnostics bookkeeping — with the files handed to ``writer``."""
 
-    def __init__(self, out_dir: Path, axles: Sequence[str]) -> None:
+    def __init__(self, writer: BackgroundWriter, axles: Sequence[str]) -> None:
         from . import ros_messages
         from .estimator import AdhesionEstimate
+        from .replay_plot import Series
 
         self._rm = ros_messages
         self._estimate_type = AdhesionEstimate
+        self._writer = writer
         self.reporter = ros_messages.DiagnosticsReporter(NODE_NAME, axles)
-        from .replay_plot import Series
-
         self.series = {axle: Series() for axle in axles}
         self.estimates: Counter[str] = Counter()
         self.statuses: dict[str, Counter[str]] = {axle: Counter() for axle in axles}
         self.last: dict[str, AdhesionEstimate] = {}
-        out_dir.mkdir(parents=True, exist_ok=True)
-        self._csv_file: TextIO = (out_dir / CSV_NAME).open("w", newline="", encoding="utf-8")
-        self._csv = csv.writer(self._csv_file)
-        self._csv.writerow(CSV_COLUMNS)
-        try:
-            self._bag = _OutputBag(out_dir / BAG_NAME)
-        except BaseException:
-            self._csv_file.close()
-            raise
 
-    def write(self, outputs: Iterable[AdhesionEstimate | AxleStatus]) -> None:
-        rm, bag = self._rm, self._bag
-        outputs = list(outputs)
+    def write(self, outputs: Sequence[AdhesionEstimate | AxleStatus]) -> None:
+        if not outputs:  # most samples complete nothing
+            return
         for out in outputs:
             if not isinstance(out, self._estimate_type):
                 self.statuses[out.axle][out.reason] += 1
                 continue
-            self._csv.writerow([out.stamp, *(getattr(out, c) for c in CSV_COLUMNS[1:])])
-            stamp_ns = rm.seconds_to_nanoseconds(out.stamp)
-            bag.write(rm.LIMIT_TOPIC, stamp_ns, rm.limit_message(out))
-            bag.write(rm.ESTIMATE_TOPIC, stamp_ns, rm.estimate_message(out))
+            self._writer.add(out)
             s = self.series[out.axle]
             s.t.append(out.stamp)
             s.creepage.append(out.creepage)
@@ -259,21 +201,17 @@ class _Outputs:
         self.reporter.observe(outputs)
 
     def diagnostics(self, stamp: float, estimator: AdhesionEstimator) -> None:
-        """One /diagnostics report at data time ``stamp`` [s]; flushes the CSV too."""
+        """One /diagnostics report at data time ``stamp`` [s], after the estimates so far."""
+        rm = self._rm
         msg = self.reporter.report(
             stamp,
             counters=estimator.counters,
             last_rejection=estimator.last_rejection,
             stale=estimator.stale_axles(),
         )
-        self._bag.write(self._rm.DIAGNOSTICS_TOPIC, self._rm.seconds_to_nanoseconds(stamp), msg)
-        self._csv_file.flush()
-
-    def close(self) -> None:
-        try:
-            self._bag.close()
-        finally:
-            self._csv_file.close()
+        self._writer.message(rm.DIAGNOSTICS_TOPIC, rm.seconds_to_nanoseconds(stamp),
+                             rm.serialize(msg))
+        self._writer.flush()
 
 
 def _run(
@@ -336,7 +274,8 @@ def replay(
     Raises:
         RecordingError: the recording cannot be read (not a rosbag2 folder, corrupt,
             missing topic, wrong message type).
-        ReplayError: no rig sheet; interrupted (outputs so far kept).
+        ReplayError: no rig sheet; interrupted (outputs so far kept); writing the
+            outputs failed (what was written is kept).
         IncompleteReplayError: the recording is damaged; its readable part was replayed.
         ValueError: the params file is invalid (ParamsFileError, a bad key value).
     """
@@ -347,24 +286,31 @@ def replay(
     if params is None and not (bag / "metadata.yaml").is_file():
         open_recording(bag)  # not a recording folder: the reader says what is wrong
     rig, config = load_configuration(bag, params, law)  # before reading: fail fast
-    started = time.perf_counter()
+    writer = BackgroundWriter()  # starts while the recording is read
     try:
-        recording = open_recording(bag)
-    except IncompleteRecordingError as err:
-        recording = err.recording
-    read_seconds = time.perf_counter() - started
+        started = time.perf_counter()
+        try:
+            recording = open_recording(bag)
+        except IncompleteRecordingError as err:
+            recording = err.recording
+        read_seconds = time.perf_counter() - started
 
-    samples = list(recording.samples())
-    estimator = AdhesionEstimator(rig, config)
-    outputs = _Outputs(out_dir, rig.axles)
-    started = time.perf_counter()
-    try:
-        _run(samples, estimator, outputs, progress=progress)
-    except KeyboardInterrupt:
-        raise ReplayError(f"interrupted; outputs so far kept in {out_dir}") from None
+        samples = list(recording.samples())
+        estimator = AdhesionEstimator(rig, config)
+        writer.open(out_dir)
+        outputs = _Outputs(writer, rig.axles)
+        started = time.perf_counter()
+        try:
+            _run(samples, estimator, outputs, progress=progress)
+        except KeyboardInterrupt:
+            writer.close()
+            raise ReplayError(f"interrupted; outputs so far kept in {out_dir}") from None
+        writer.close()  # the files are complete: part of the run
+        run_seconds = time.perf_counter() - started
+    except WriterError as err:
+        raise ReplayError(f"{out_dir}: {err}") from None
     finally:
-        outputs.close()
-    run_seconds = time.perf_counter() - started
+        writer.close()
 
     started = time.perf_counter()
     plot = out_dir / PLOT_NAME

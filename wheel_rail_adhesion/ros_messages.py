@@ -2,14 +2,19 @@
 
 The live node (:mod:`wheel_rail_adhesion.node`) and the offline replay
 (:mod:`wheel_rail_adhesion.replay`) both use these functions, so an estimate published on a
-topic and an estimate written to the replay's output bag are the same bytes. Only rclpy
-message classes are used here; nothing needs a running ROS graph.
+topic and an estimate written to the replay's output bag are the same bytes.
 
-Inputs (bag-format.md): ``wheel_speed`` and ``brake_torque`` are ``sensor_msgs/JointState``
-(``velocity[i]`` [rad/s] and ``effort[i]`` [N m] for axle ``name[i]``), ``vehicle_speed`` is
-``geometry_msgs/TwistStamped`` (``twist.linear.x`` [m/s]). Time is always ``header.stamp``.
+Inputs (bag-format.md) arrive as rclpy messages: ``wheel_speed`` and ``brake_torque`` are
+``sensor_msgs/JointState`` (``velocity[i]`` [rad/s] and ``effort[i]`` [N m] for axle
+``name[i]``), ``vehicle_speed`` is ``geometry_msgs/TwistStamped`` (``twist.linear.x``
+[m/s]). Time is always ``header.stamp``.
 
-Outputs:
+Outputs are built as message objects of rosbags' ROS 2 Jazzy typestore (plain dataclasses
+with the ROS field names) and turned into CDR bytes once, by :func:`serialize`: the node
+publishes those bytes (rclpy's ``Publisher.publish`` takes a serialised message) and the
+replay writes them into its bag. This serialiser is about three times faster than building
+and serialising rclpy messages, and it zeroes the CDR padding, which rclpy's leaves
+uninitialised — so the same estimate always gives the same bytes.
 
 - ``adhesion_limit`` (``geometry_msgs/Vector3Stamped``), what a controller consumes in one
   line, ``mu_max = msg.vector.x``: x = adhesion limit mu_max [-], y = its standard deviation
@@ -26,13 +31,14 @@ import math
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import TwistStamped, Vector3Stamped
+from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import JointState
 
-from .estimator import AdhesionEstimate, AxleStatus, Output
+from .bag_writer import ros2_typestore
+from .estimates import AdhesionEstimate, AxleStatus, Output
 from .samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED, Sample
 
 LIMIT_TOPIC = "adhesion_limit"
@@ -71,6 +77,17 @@ exception while handling one message)."""
 
 _NANO = 1_000_000_000
 
+_STORE = ros2_typestore()
+_TYPES = _STORE.types
+_Time = _TYPES["builtin_interfaces/msg/Time"]
+_Header = _TYPES["std_msgs/msg/Header"]
+_Vector3 = _TYPES["geometry_msgs/msg/Vector3"]
+Vector3Stamped = _TYPES[LIMIT_TYPE]
+"""Output message classes (rosbags typestore dataclasses, see the module docstring)."""
+DiagnosticArray = _TYPES[DIAGNOSTIC_ARRAY_TYPE]
+DiagnosticStatus = _TYPES["diagnostic_msgs/msg/DiagnosticStatus"]
+KeyValue = _TYPES["diagnostic_msgs/msg/KeyValue"]
+
 
 class MessageError(ValueError):
     """An input message that cannot become samples; the text is a one-line reason."""
@@ -94,19 +111,31 @@ def seconds_to_stamp(seconds: float) -> Time:
     A float holds an epoch time to about 0.2 us, so ``seconds -> Time -> seconds`` agrees to
     that, not to the nanosecond.
     """
+    sec, nanosec = _stamp_parts(seconds)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def seconds_to_nanoseconds(seconds: float) -> int:
+    """Float seconds as integer nanoseconds (a bag's receive time)."""
+    sec, nanosec = _stamp_parts(seconds)
+    return sec * _NANO + nanosec
+
+
+def _stamp_parts(seconds: float) -> tuple[int, int]:
+    """(sec, nanosec) of float seconds, nearest nanosecond; ValueError below 0 or NaN."""
     if not math.isfinite(seconds) or seconds < 0.0:
         raise ValueError(f"cannot stamp a message with time {seconds!r} s")
     sec = math.floor(seconds)
     nanosec = round((seconds - sec) * _NANO)  # seconds - sec is exact (Sterbenz)
     if nanosec >= _NANO:
         sec, nanosec = sec + 1, nanosec - _NANO
-    return Time(sec=int(sec), nanosec=int(nanosec))
+    return int(sec), int(nanosec)
 
 
-def seconds_to_nanoseconds(seconds: float) -> int:
-    """Float seconds as integer nanoseconds (a bag's receive time)."""
-    stamp = seconds_to_stamp(seconds)
-    return stamp.sec * _NANO + stamp.nanosec
+def _header(seconds: float, frame_id: str = "") -> Any:
+    """An output message's std_msgs/Header at ``seconds`` [s]."""
+    sec, nanosec = _stamp_parts(seconds)
+    return _Header(stamp=_Time(sec=sec, nanosec=nanosec), frame_id=frame_id)
 
 
 # --- inputs ----------------------------------------------------------------------------
@@ -188,17 +217,25 @@ def twist_message(stamp: float, vehicle_speed: float, *, frame_id: str = "") -> 
 # --- outputs ---------------------------------------------------------------------------
 
 
+def serialize(message: Any) -> bytes:
+    """CDR bytes (little endian, as ROS 2 sends them) of an output message of this module:
+    what the node publishes and the replay writes."""
+    return bytes(_STORE.serialize_cdr(message, message.__msgtype__))
+
+
 def limit_message(estimate: AdhesionEstimate) -> Vector3Stamped:
-    """The adhesion limit in one message: ``vector.x`` = mu_max [-], ``vector.y`` = its
-    std [-], ``vector.z`` = optimal creepage s_opt [-]; ``header.stamp`` = the estimate's
-    stamp on the sensor clock, ``header.frame_id`` = the axle."""
-    msg = Vector3Stamped()
-    msg.header.stamp = seconds_to_stamp(estimate.stamp)
-    msg.header.frame_id = estimate.axle
-    msg.vector.x = float(estimate.adhesion_limit)
-    msg.vector.y = float(estimate.adhesion_limit_std)
-    msg.vector.z = float(estimate.optimal_creepage)
-    return msg
+    """The adhesion limit in one :data:`Vector3Stamped`: ``vector.x`` = mu_max [-],
+    ``vector.y`` = its std [-], ``vector.z`` = optimal creepage s_opt [-];
+    ``header.stamp`` = the estimate's stamp on the sensor clock, ``header.frame_id`` = the
+    axle."""
+    return Vector3Stamped(
+        header=_header(estimate.stamp, estimate.axle),
+        vector=_Vector3(
+            x=float(estimate.adhesion_limit),
+            y=float(estimate.adhesion_limit_std),
+            z=float(estimate.optimal_creepage),
+        ),
+    )
 
 
 _ESTIMATE_FIELDS = tuple(fields(AdhesionEstimate))
@@ -206,27 +243,27 @@ _ESTIMATE_STATUS_LEVEL = {"ok": DiagnosticStatus.OK}
 
 
 def estimate_message(estimate: AdhesionEstimate) -> DiagnosticArray:
-    """The full estimate: one DiagnosticStatus with ``name`` = axle, ``hardware_id`` =
-    friction law, ``message`` = estimate status and a KeyValue for every field of
-    :class:`AdhesionEstimate` (floats written with ``repr``, so they read back exactly).
-    The level is OK for status 'ok', WARN otherwise."""
-    msg = DiagnosticArray()
-    msg.header.stamp = seconds_to_stamp(estimate.stamp)
-    status = DiagnosticStatus()
-    status.level = _ESTIMATE_STATUS_LEVEL.get(estimate.status, DiagnosticStatus.WARN)
-    status.name = estimate.axle
-    status.hardware_id = estimate.friction_law
-    status.message = estimate.status
-    status.values = [
+    """The full estimate in one :data:`DiagnosticArray`: one DiagnosticStatus with
+    ``name`` = axle, ``hardware_id`` = friction law, ``message`` = estimate status and a
+    KeyValue for every field of :class:`AdhesionEstimate` (floats written with ``repr``, so
+    they read back exactly). The level is OK for status 'ok', WARN otherwise."""
+    values = [
         KeyValue(key=f.name, value=_format(getattr(estimate, f.name))) for f in _ESTIMATE_FIELDS
     ]
-    msg.status = [status]
-    return msg
+    status = DiagnosticStatus(
+        level=_ESTIMATE_STATUS_LEVEL.get(estimate.status, DiagnosticStatus.WARN),
+        name=estimate.axle,
+        message=estimate.status,
+        hardware_id=estimate.friction_law,
+        values=values,
+    )
+    return DiagnosticArray(header=_header(estimate.stamp), status=[status])
 
 
-def estimates_from_message(msg: DiagnosticArray) -> list[AdhesionEstimate]:
-    """The estimates of an ``adhesion_estimate`` message (inverse of
-    :func:`estimate_message`); raises MessageError when a field is missing."""
+def estimates_from_message(msg: Any) -> list[AdhesionEstimate]:
+    """The estimates of an ``adhesion_estimate`` message — :func:`estimate_message`'s, or
+    the rclpy message a subscriber receives (same fields); MessageError when a field is
+    missing."""
     out = []
     for status in msg.status:
         values = {kv.key: kv.value for kv in status.values}
@@ -290,8 +327,7 @@ def diagnostics_message(
     """
     stale_channels = {s.axle: s.channels for s in stale}
     rejected = {k: n for k, n in rejected.items() if n > 0}
-    msg = DiagnosticArray()
-    msg.header.stamp = seconds_to_stamp(stamp)
+    statuses = []
     for axle, out in latest.items():
         errors = list(input_errors)
         warnings = list(input_warnings)
@@ -317,28 +353,25 @@ def diagnostics_message(
         elif out.status in _STATUS_WARNINGS:
             warnings.append(_STATUS_WARNINGS[out.status])
 
-        status = DiagnosticStatus()
-        status.name = f"{node_name}: {axle}"
-        status.hardware_id = axle
         if errors:
-            status.level = DiagnosticStatus.ERROR
+            level = DiagnosticStatus.ERROR
         elif warnings:
-            status.level = DiagnosticStatus.WARN
+            level = DiagnosticStatus.WARN
         else:
-            status.level = DiagnosticStatus.OK
+            level = DiagnosticStatus.OK
         if errors or warnings:
-            status.message = "; ".join(errors + warnings)
+            text = "; ".join(errors + warnings)
         else:
             assert isinstance(out, AdhesionEstimate)
-            status.message = (
+            text = (
                 f"ok: mu_max {out.adhesion_limit:.3f} +- {out.adhesion_limit_std:.3f} "
                 f"({out.friction_law})"
             )
         values = [KeyValue(key=k, value=str(n)) for k, n in sorted(counters.items())]
         values.append(KeyValue(key="rejected_since_last_report", value=str(sum(rejected.values()))))
-        for key, text in (("last_error", last_error), ("last_rejection", last_rejection)):
-            if text:
-                values.append(KeyValue(key=key, value=text))
+        for key, what in (("last_error", last_error), ("last_rejection", last_rejection)):
+            if what:
+                values.append(KeyValue(key=key, value=what))
         if isinstance(out, AdhesionEstimate):
             values += [
                 KeyValue(key="estimate_stamp", value=repr(out.stamp)),
@@ -349,9 +382,11 @@ def diagnostics_message(
             ]
         elif isinstance(out, AxleStatus):
             values.append(KeyValue(key="no_estimate_reason", value=out.reason))
-        status.values = values
-        msg.status.append(status)
-    return msg
+        statuses.append(DiagnosticStatus(
+            level=level, name=f"{node_name}: {axle}", message=text, hardware_id=axle,
+            values=values,
+        ))
+    return DiagnosticArray(header=_header(stamp), status=statuses)
 
 
 @dataclass

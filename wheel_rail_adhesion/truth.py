@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from .estimator import AdhesionEstimate
+from .estimates import AdhesionEstimate
 
 Array = NDArray[np.float64]
 

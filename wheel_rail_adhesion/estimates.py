@@ -1,0 +1,51 @@
+"""What the estimator says per axle: an :class:`AdhesionEstimate`, or an
+:class:`AxleStatus` when it has none.
+
+Plain records without numerical dependencies, so that whatever only carries or encodes
+estimates (the output messages, the replay's writer process, a consumer decoding the
+``adhesion_estimate`` topic) needs neither numpy nor the estimator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class AdhesionEstimate:
+    """What the estimator publishes for one axle at ``stamp`` [s] (sensor clock).
+
+    adhesion_limit: predicted peak adhesion coefficient mu_max at the current speed [-];
+    adhesion_limit_std: its standard deviation [-]; optimal_creepage: s at mu_max [-];
+    creepage, adhesion: the measured s and mu [-]; vehicle_speed V [m/s];
+    friction_law: the most probable law and law_probability its probability [-];
+    status: "ok", "not_excited" (|s| has not yet reached half of s_opt: the limit is an
+    extrapolation) or "low_confidence" (sigma above 10 % of the limit).
+    """
+
+    stamp: float
+    axle: str
+    vehicle_speed: float
+    creepage: float
+    adhesion: float
+    adhesion_limit: float
+    adhesion_limit_std: float
+    optimal_creepage: float
+    optimal_creepage_std: float
+    friction_law: str
+    law_probability: float
+    status: str
+
+
+@dataclass(frozen=True, slots=True)
+class AxleStatus:
+    """No estimate for ``axle`` at ``stamp`` [s]: ``reason`` is 'stale', 'standstill' or
+    'gap'; ``channels`` names the stale inputs."""
+
+    stamp: float
+    axle: str
+    reason: str
+    channels: tuple[str, ...] = ()
+
+
+Output = AdhesionEstimate | AxleStatus
