@@ -10,7 +10,9 @@ Inputs (relative names, remappable): ``wheel_speed`` and ``brake_torque``
 sensor-data QoS, or reliable keep-last 1000 when ``reliable_inputs`` is true (tests, bag
 playback). Outputs: every estimate at once on ``adhesion_limit`` (``Vector3Stamped``,
 ``mu_max = msg.vector.x``) and ``adhesion_estimate`` (``DiagnosticArray``), stamped with the
-input (sensor) time; ``/diagnostics`` per axle every ``diagnostics_period``.
+input (sensor) time; ``/diagnostics`` per axle every ``diagnostics_period``. Each is
+published as the bytes :func:`~wheel_rail_adhesion.ros_messages.serialize` makes — the
+bytes the replay writes into its bag.
 
 Parameters are declared from :mod:`wheel_rail_adhesion.config_keys`: the rig keys are
 read-only and required (a rig sheet such as a recording's ``rig.yaml``); of the estimator
