@@ -26,6 +26,7 @@ Prints a table; exits 1 when a target is missed.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
@@ -197,15 +198,24 @@ def main() -> int:
     parser.add_argument("--seconds", type=float, default=12.0,
                         help="seconds of the recording published live (default 12)")
     parser.add_argument("--publish", type=float, help=argparse.SUPPRESS)
+    parser.add_argument("--replay-part", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.publish is not None:
         return publish(args.publish)
+    if args.replay_part:
+        print(json.dumps(replay_throughput()))
+        return 0
 
     os.environ["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 100)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 
-    r = replay_throughput()  # first: the node's DDS threads can outlive rclpy's shutdown
+    # each part in a fresh interpreter: the node's DDS threads can outlive rclpy's
+    # shutdown, and the replays' heap makes later garbage collections longer
+    r = json.loads(subprocess.run(
+        [sys.executable, __file__, "--replay-part"], check=True, capture_output=True,
+        text=True,
+    ).stdout)
     times, estimates = node_latency(args.seconds)
     ms = 1e3
     p50, p99 = (np.percentile(times, q) for q in (50, 99)) if times.size else (np.inf, np.inf)

@@ -116,6 +116,20 @@ def test_the_child_closes_the_bag_when_the_replay_vanishes(tmp_path: Path) -> No
     assert sum(t == "/adhesion_limit" for t, _, _ in bag_content(tmp_path)) == BATCH
 
 
+def test_the_child_runs_this_package_even_beside_another_checkout(
+        tmp_path: Path, monkeypatch) -> None:
+    decoy = tmp_path / "checkout" / "wheel_rail_adhesion"
+    decoy.mkdir(parents=True)
+    (decoy / "__init__.py").write_text("raise ImportError('the decoy was imported')\n")
+    monkeypatch.chdir(decoy.parent)
+    writer = BackgroundWriter()
+    writer.open(tmp_path / "out")
+    for e in ESTIMATES[:10]:
+        writer.add(e)
+    writer.close()
+    assert len(rows(tmp_path / "out")) == 11
+
+
 def test_a_writer_never_opened_writes_nothing(tmp_path: Path) -> None:
     writer = BackgroundWriter()
     writer.close()

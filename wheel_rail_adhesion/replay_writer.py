@@ -140,7 +140,7 @@ class BackgroundWriter:
     """
 
     def __init__(self) -> None:
-        package_root = str(Path(__file__).resolve().parents[1])  # importable, wherever it is
+        package_root = str(Path(__file__).resolve().parents[1])
         self._process = subprocess.Popen(
             [sys.executable, "-c", _CHILD, package_root],
             stdin=subprocess.PIPE,
@@ -271,7 +271,9 @@ def main() -> NoReturn:
 
 
 _CHILD = (
-    "import sys; sys.path.append(sys.argv[1]); "
+    "import sys; sys.path[0] = sys.argv[1]; "
     "from wheel_rail_adhesion.replay_writer import main; main()"
 )
-"""The child's program; its argument is the directory holding this package."""
+"""The child's program; its argument is the directory holding this package, which takes
+the place of the working directory on the module path: the child imports the replay's own
+copy of the package, whatever checkout it runs in."""
