@@ -210,13 +210,14 @@ def main() -> int:
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 
-    # each part in a fresh interpreter: the node's DDS threads can outlive rclpy's
-    # shutdown, and the replays' heap makes later garbage collections longer
+    # the node first (the replays' file writes keep the kernel busy for a while after),
+    # the replays in a fresh interpreter (the node's DDS threads can outlive rclpy's
+    # shutdown)
+    times, estimates = node_latency(args.seconds)
     r = json.loads(subprocess.run(
         [sys.executable, __file__, "--replay-part"], check=True, capture_output=True,
         text=True,
     ).stdout)
-    times, estimates = node_latency(args.seconds)
     ms = 1e3
     p50, p99 = (np.percentile(times, q) for q in (50, 99)) if times.size else (np.inf, np.inf)
     rows = [
