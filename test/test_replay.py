@@ -310,6 +310,15 @@ def test_cli_not_a_recording(tmp_path: Path) -> None:
                           "no such recording folder")
 
 
+def test_cli_unwritable_output_directory(tmp_path: Path) -> None:
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    bag = short_copy(tmp_path, "short_run", seconds=1.0)
+    line = assert_one_line_error(run_cli(bag, "--no-progress", "--out", blocker / "out"),
+                                 "writing the replay outputs failed")
+    assert "Not a directory" in line
+
+
 def test_cli_unknown_law(tmp_path: Path) -> None:
     bag = short_copy(tmp_path, "law")
     assert_one_line_error(run_cli(bag, "--law", "teflon", "--out", tmp_path / "out"),

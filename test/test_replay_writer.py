@@ -11,7 +11,7 @@ import pytest
 from conftest import clean_run
 from rosbags.rosbag2 import Reader
 
-from wheel_rail_adhesion import ros_messages
+from wheel_rail_adhesion import replay_writer, ros_messages
 from wheel_rail_adhesion.estimates import AdhesionEstimate
 from wheel_rail_adhesion.replay_writer import (
     BAG_NAME,
@@ -128,6 +128,17 @@ def test_the_child_runs_this_package_even_beside_another_checkout(
         writer.add(e)
     writer.close()
     assert len(rows(tmp_path / "out")) == 11
+
+
+def test_a_child_that_cannot_start_is_one_line_without_traceback(
+        tmp_path: Path, monkeypatch, capfd) -> None:
+    monkeypatch.setattr(replay_writer, "_CHILD", "raise ImportError('no numpy here')")
+    writer = BackgroundWriter()
+    with pytest.raises(WriterError, match=r"stopped \(exit code 1\): ImportError: no numpy"):
+        writer.open(tmp_path / "out")
+    with pytest.raises(WriterError):
+        writer.close()
+    assert "Traceback" not in capfd.readouterr().err
 
 
 def test_a_writer_never_opened_writes_nothing(tmp_path: Path) -> None:

@@ -3,14 +3,16 @@
 Serialising two messages per estimate and writing them, with the CSV row, costs about a
 third of what the estimator itself spends per estimate. On a machine with a second core,
 :class:`BackgroundWriter` hands the estimates to a child process that does all of that, so
-the replay runs at the estimator's pace. The child writes exactly what the replay produced,
-in the order produced: :class:`ReplayFiles` — the same CSV rows and the node's serialised
-output messages (:mod:`~wheel_rail_adhesion.ros_messages`).
+the replay runs at nearly the estimator's pace. The child writes exactly what the replay
+produced, in the order produced: :class:`ReplayFiles` — the same CSV rows and the node's
+serialised output messages (:mod:`~wheel_rail_adhesion.ros_messages`).
 
 Nothing is lost on trouble. Ctrl-C at the terminal reaches only the replay, whose
 handler closes the writer: the child drains what it was sent and closes the files
 properly. The child also closes them when the replay's process vanishes, and when writing
-fails it says why, which the writer raises as :class:`WriterError`.
+fails it says why, which the writer raises as :class:`WriterError`; a child that dies
+(say, on a broken install) is reported with the last line of its stderr, kept aside so
+that no traceback reaches the replay's terminal.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import pickle
 import shutil
 import subprocess
 import sys
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, BinaryIO, NoReturn, TextIO
@@ -141,10 +144,12 @@ class BackgroundWriter:
 
     def __init__(self) -> None:
         package_root = str(Path(__file__).resolve().parents[1])
+        self._stderr = tempfile.TemporaryFile()  # noqa: SIM115 - open while the child lives
         self._process = subprocess.Popen(
             [sys.executable, "-c", _CHILD, package_root],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
+            stderr=self._stderr,
             start_new_session=True,
         )
         self._batch: list[AdhesionEstimate | Message] = []
@@ -197,6 +202,7 @@ class BackgroundWriter:
             except subprocess.TimeoutExpired:
                 self._process.kill()
                 self._process.wait()
+            self._stderr.close()
         if self._error is not None:
             raise WriterError(self._error)
 
@@ -213,11 +219,17 @@ class BackgroundWriter:
             answer = pickle.load(self._process.stdout)
         except (EOFError, OSError, pickle.UnpicklingError):
             self._process.wait()
-            self._fail(f"replay writer process stopped (exit code {self._process.returncode})")
+            reason = f"replay writer process stopped (exit code {self._process.returncode})"
+            self._fail(f"{reason}: {last}" if (last := self._last_stderr_line()) else reason)
         if answer[0] == "error":
             self._fail(answer[1])
         if answer[0] != expected:
             self._fail(f"replay writer answered {answer[0]!r}, expected {expected!r}")
+
+    def _last_stderr_line(self) -> str:
+        self._stderr.seek(0)
+        lines = self._stderr.read().decode(errors="replace").strip().splitlines()
+        return lines[-1].strip() if lines else ""
 
     def _fail(self, reason: str) -> NoReturn:
         self._error = reason
