@@ -1,7 +1,9 @@
 """The adhesion limit of a creep curve: its maximum, where it lies, and its first peak.
 
-The estimator asks this of ~15 sigma-point parameter sets at 50 Hz, so the search is one
-vectorised pass over all sets, no per-set loop and no per-set iteration on the curve:
+This is the full analysis, for reports, the case study and the simulator's truth (many
+parameter sets at once); the online estimator uses the leaner global-peak search of
+:mod:`~wheel_rail_adhesion.limit_propagation`. The search is one vectorised pass over all
+sets, no per-set loop and no per-set iteration on the curve:
 
 1. the curve on a fixed log-spaced creepage grid (one call for all sets);
 2. local maxima from the signs of the grid differences (steps below a tolerance count as
@@ -40,7 +42,6 @@ Array = NDArray[np.float64]
 CurveFunction = Callable[[Array], ArrayLike]
 """Maps a creepage grid (m,) [-] to adhesion coefficients (..., m) [-]."""
 
-_EMPTY = np.empty(0)
 _NEWTON_STEPS = 2
 _SATURATION_CALLS = 3
 _STENCIL_INVERSE = np.linalg.inv(np.vander(np.arange(-2.0, 3.0), 5, increasing=True))
@@ -67,7 +68,8 @@ class AdhesionLimit:
 
 @lru_cache(maxsize=16)
 def _log_grid(creepage_min: float, creepage_max: float, points: int) -> tuple[Array, Array]:
-    """The creepage grid and its natural logarithm (cached: the estimator asks at 50 Hz)."""
+    """The creepage grid and its natural logarithm (cached: callers ask for the same grid
+    again and again)."""
     grid = np.logspace(np.log10(creepage_min), np.log10(creepage_max), points)
     log_grid = np.log(grid)
     grid.flags.writeable = log_grid.flags.writeable = False

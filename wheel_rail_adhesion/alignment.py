@@ -97,6 +97,9 @@ class _Channel:
             del self.values[:i]
 
 
+BACKWARD_JUMP = 1.0
+"""Default ``backward_jump`` [s]: samples this far behind the data clock may mean a
+restarted clock."""
 JUMP_CONFIRMATION = 3
 """Distinct samples in a row, stamps running forward and from more than one channel, behind
 the data clock by more than ``backward_jump``, that confirm a restarted clock."""
@@ -120,7 +123,7 @@ class InputAligner:
         *,
         alignment_delay: float = 0.15,
         stale_timeout: float = 0.3,
-        backward_jump: float = 1.0,
+        backward_jump: float = BACKWARD_JUMP,
     ) -> None:
         if not axles:
             raise ValueError("the aligner needs at least one axle name")

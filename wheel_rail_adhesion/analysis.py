@@ -39,8 +39,9 @@ CV_FOLDS = 5
 CV_MARGIN = 0.8
 """A candidate must bring the held-out RMSE below this fraction of the base model's."""
 BIC_MARGIN = 10.0
-"""...and lower the BIC by at least this much (strong evidence, Kass & Raftery 1995)."""
-DELAY_GRID = np.arange(-0.06, 0.0601, 0.005)
+"""...and lower the BIC by at least this much ("very strong" evidence above 10, Kass &
+Raftery 1995)."""
+DELAY_GRID = np.round(np.arange(-0.06, 0.0601, 0.005), 3) + 0.0  # 0 exactly, not -2.8e-17
 """Wheel-speed delays tried by the sensor-delay candidate [s]."""
 
 

@@ -22,7 +22,7 @@ from .effects import EFFECTS, SpeedDependence
 from .estimator import PRIOR_PREFIX, EstimatorConfig
 from .recording import open_recording
 from .rig import DEFAULT_NODE_NAME, RigParameters, load_params_file
-from .truth import Truth, load_truth
+from .truth import Truth, truth_beside
 
 MODEL_PRIOR_SPREAD = 0.3
 """Prior std of the unbounded parameters in model.yaml [-]: the analysis has fitted them,
@@ -45,8 +45,7 @@ def run_analysis(
         raise ValueError("analyze fits one law; choose one with --law (e.g. polach_exponential)")
     samples = list(recording.samples())
     analysis = analyze_samples(samples, rig, law=law, config=config)
-    truth_file = Path(bag) / "truth.csv"
-    truth = load_truth(truth_file) if truth_file.exists() else None
+    truth = truth_beside(bag)
     write_report(analysis, out_dir, params=values, truth=truth)
     return analysis
 

@@ -28,7 +28,12 @@ STEEL_YOUNG_MODULUS = 2.1e11
 """Young's modulus of wheel and rail steel, E [Pa]."""
 
 STEEL_POISSON_RATIO = 0.3
-"""Poisson's ratio of wheel and rail steel [-] (Hertz); Kalker's table is interpolated to it."""
+"""Poisson's ratio of wheel and rail steel [-] (Hertz); Kalker's table is interpolated to it.
+With E above it gives G = E/(2(1 + nu)) = 8.08e10 Pa, within 0.3 % of STEEL_SHEAR_MODULUS."""
+
+KALKER_POISSON_RATIO = 0.25
+"""Default nu of the creepage coefficients [-]: the middle node of Kalker's table, no
+interpolation; the estimator's ``poisson_ratio`` default."""
 
 # Kalker 1990, table E.3. Columns: g = 0.1, 0.2, ..., 1.0. Rows: nu = 0, 0.25, 0.5.
 # "_LE": a <= b, g = a/b (ellipse narrow in the rolling direction);
@@ -104,7 +109,7 @@ def _lagrange_weights(poisson_ratio: float) -> np.ndarray:
 
 
 def kalker_coefficient(
-    name: str, semi_axis_a: float, semi_axis_b: float, poisson_ratio: float = 0.25
+    name: str, semi_axis_a: float, semi_axis_b: float, poisson_ratio: float = KALKER_POISSON_RATIO
 ) -> float:
     """One of Kalker's coefficients ``name`` in {'c11', 'c22', 'c23'} [-] (Kalker 1990, E.3).
 
@@ -125,7 +130,7 @@ def kalker_coefficient(
 
 
 def kalker_coefficients(
-    semi_axis_a: float, semi_axis_b: float, poisson_ratio: float = 0.25
+    semi_axis_a: float, semi_axis_b: float, poisson_ratio: float = KALKER_POISSON_RATIO
 ) -> KalkerCoefficients:
     """c11, c22, c23 [-] for semi-axes a (rolling direction), b [m] and Poisson ratio [-]."""
     return KalkerCoefficients(
@@ -133,7 +138,9 @@ def kalker_coefficients(
     )
 
 
-def kalker_c11(semi_axis_a: float, semi_axis_b: float, poisson_ratio: float = 0.25) -> float:
+def kalker_c11(
+    semi_axis_a: float, semi_axis_b: float, poisson_ratio: float = KALKER_POISSON_RATIO
+) -> float:
     """Kalker's longitudinal creepage coefficient c11 [-] (default nu = 0.25).
 
     ``semi_axis_a`` is the semi-axis in the rolling direction [m], ``semi_axis_b`` lateral.
@@ -150,7 +157,7 @@ class ContactPatch:
     semi_axis_b: float
     normal_load: float
     shear_modulus: float = STEEL_SHEAR_MODULUS
-    poisson_ratio: float = 0.25
+    poisson_ratio: float = KALKER_POISSON_RATIO
 
     def __post_init__(self) -> None:
         for name in ("semi_axis_a", "semi_axis_b", "normal_load", "shear_modulus"):

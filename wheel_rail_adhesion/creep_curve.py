@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.special import expit
 
 from .contact import ContactPatch
-from .friction_laws import FRICTION_LAWS, FrictionLaw
+from .friction_laws import FrictionLaw, friction_law_type
 from .parameters import Parameter
 from .polach import REDUCTION_FACTORS, PolachModel, polach_adhesion
 
@@ -43,11 +43,7 @@ class CreepCurve:
         slip_area_ratio: float | None = None,
         prior: Mapping[str, float] | None = None,
     ) -> None:
-        try:
-            self.law_type: type[FrictionLaw] = FRICTION_LAWS[law_name]
-        except KeyError:
-            known = ", ".join(sorted(FRICTION_LAWS))
-            raise ValueError(f"unknown friction law {law_name!r}; known laws: {known}") from None
+        self.law_type: type[FrictionLaw] = friction_law_type(law_name)
         self.law_name = law_name
         self.contact = contact
         if slip_area_ratio is not None and not 0.0 < slip_area_ratio <= 1.0:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .parameters import Parameter
 
@@ -44,9 +44,17 @@ class Drivers:
 
     @property
     def frictional_power(self) -> Array:
-        """P = |mu| Q |s| V [W]: power dissipated in one contact (the thermal and cleaning
-        driver; Ertz & Knothe 2002, Voltr & Lata 2015)."""
-        return np.abs(self.adhesion) * self.normal_load * np.abs(self.creepage * self.vehicle_speed)
+        """:func:`frictional_power` of the series [W]."""
+        return frictional_power(self.adhesion, self.normal_load, self.creepage,
+                                self.vehicle_speed)
+
+
+def frictional_power(adhesion: ArrayLike, normal_load: float, creepage: ArrayLike,
+                     vehicle_speed: ArrayLike) -> Array:
+    """P = |mu| Q |s| V [W]: power dissipated in one contact (the thermal and cleaning
+    driver; Ertz & Knothe 2002, Voltr & Lata 2015), for arrays or floats (the online
+    estimator's one measurement at a time)."""
+    return np.abs(adhesion) * normal_load * np.abs(np.multiply(creepage, vehicle_speed))
 
 
 class Effect:
@@ -105,7 +113,8 @@ class CreepageOffset(Effect):
 
 class SpeedDependence(Effect):
     """Friction that changes with vehicle speed (wet adhesion falls with speed as the water
-    film thickens; Zhang's speed-dependent law): m = exp(-c (V - V_ref))."""
+    film thickens, the trend Zhang's speed-dependent law describes): m = exp(-c (V - V_ref)),
+    this module's own one-parameter form, not Zhang's."""
 
     name = "speed_dependence"
     driver = "vehicle speed [m/s]"

@@ -19,9 +19,9 @@ from typing import Any
 
 from .alignment import AlignedSample, InputAligner
 from .config_keys import ESTIMATOR_KEYS
-from .contact import ContactPatch
+from .contact import KALKER_POISSON_RATIO, STEEL_SHEAR_MODULUS, ContactPatch
 from .creep_curve import CreepCurve
-from .effects import EFFECTS
+from .effects import EFFECTS, frictional_power
 from .estimates import AdhesionEstimate, AxleStatus, Output
 from .friction_laws import FRICTION_LAWS
 from .law_bank import LawBank
@@ -39,8 +39,8 @@ NO_EFFECT = "none"
 AUTO = "auto"
 """``friction_law`` value that runs the bank of :data:`AUTO_CANDIDATES`."""
 AUTO_CANDIDATES = ("polach_exponential", "rational")
-"""Laws of the automatic selection: the families the review found to fit roller-rig data
-(exponential, rational), the piecewise-linear one, and Coulomb as the no-falling baseline."""
+"""Laws of the automatic selection: the two families the review found to fit roller-rig
+data best (exponential, rational)."""
 
 EXCITATION_FRACTION = 0.5
 """The limit counts as excited once |s| has reached this fraction of s_opt [-]."""
@@ -72,8 +72,8 @@ class EstimatorConfig:
     stale_timeout: float = 0.3
     alignment_delay: float = 0.15
     slip_area_ratio: float | None = 1.0
-    shear_modulus: float = 8.1e10
-    poisson_ratio: float = 0.25
+    shear_modulus: float = STEEL_SHEAR_MODULUS
+    poisson_ratio: float = KALKER_POISSON_RATIO
     effect: str = NO_EFFECT
     effect_parameters: Mapping[str, float] = field(default_factory=dict)
     law_prior: Mapping[str, float] = field(default_factory=dict)
@@ -264,7 +264,8 @@ class _Axle:
             return m, 0.0, 1.0
         dt = 0.0 if self._effect_stamp is None else max(m.stamp - self._effect_stamp, 0.0)
         self._effect_stamp = m.stamp
-        power = abs(m.adhesion) * self.normal_load * abs(m.creepage * m.vehicle_speed)
+        power = float(frictional_power(m.adhesion, self.normal_load, m.creepage,
+                                       m.vehicle_speed))
         self._effect_state, shift, scale = self.effect.step(
             self.effect_parameters, self._effect_state, dt, power=power, speed=m.vehicle_speed
         )
@@ -404,6 +405,6 @@ class AdhesionEstimator:
                 out.append(axle.estimate(m))
                 self.counters["estimates"] += 1
             elif isinstance(m, MeasurementStatus):
-                out.append(AxleStatus(m.stamp, m.axle, m.reason, m.channels))
+                out.append(m)
                 self.counters[m.reason] += 1
         return out

@@ -116,13 +116,18 @@ def register(cls: type[FrictionLaw]) -> type[FrictionLaw]:
     return cls
 
 
-def make_friction_law(name: str, **values: float) -> FrictionLaw:
-    """Build the law registered as ``name``; unknown names and parameters raise ValueError."""
+def friction_law_type(name: str) -> type[FrictionLaw]:
+    """The law class registered as ``name``; ValueError naming the known laws."""
     try:
-        cls = FRICTION_LAWS[name]
+        return FRICTION_LAWS[name]
     except KeyError:
         known = ", ".join(sorted(FRICTION_LAWS))
         raise ValueError(f"unknown friction law {name!r}; known laws: {known}") from None
+
+
+def make_friction_law(name: str, **values: float) -> FrictionLaw:
+    """Build the law registered as ``name``; unknown names and parameters raise ValueError."""
+    cls = friction_law_type(name)
     names = {f.name for f in fields(cls)}  # type: ignore[arg-type]
     unknown = set(values) - names
     if unknown:

@@ -29,12 +29,12 @@ from .measurement import AdhesionMeasurement
 
 @dataclass(frozen=True, slots=True)
 class BankLimit:
-    """The bank's adhesion limit, the most probable law and every law's probability."""
+    """The bank's adhesion limit, the most probable law and its probability [-] (every
+    law's is :attr:`LawBank.probabilities`)."""
 
     limit: LimitEstimate
     friction_law: str
     law_probability: float
-    probabilities: dict[str, float]
 
 
 class LawBank:
@@ -86,7 +86,7 @@ class LawBank:
             single = self._propagators[0].propagate(
                 f.mean, f.covariance, vehicle_speed, friction_scale
             )
-            return BankLimit(single, self.names[0], 1.0, {self.names[0]: 1.0})
+            return BankLimit(single, self.names[0], 1.0)
         limits = [
             prop.propagate(f.mean, f.covariance, vehicle_speed, friction_scale)
             if weight > 1e-4
@@ -105,7 +105,6 @@ class LawBank:
             LimitEstimate(mean_limit[0], mean_limit[1], mean_creep[0], mean_creep[1]),
             self.names[best],
             float(p[best]),
-            {name: float(q) for name, q in zip(self.names, p, strict=True)},
         )
 
 

@@ -118,7 +118,6 @@ class LawFilter:
         self._last_stamp: float | None = None
         self._outlier_run = 0
         self.surface_changes = 0
-        self.outliers = 0
 
     @property
     def mean(self) -> Array:
@@ -153,11 +152,12 @@ class LawFilter:
         r = m.adhesion_var + slope * slope * m.creepage_var + self.settings.model_noise**2
         y = m.adhesion - h
         step = self._test(y, jac, r)
-        if not step.accepted and self._outlier_run > self.settings.change_detection_count:
+        self._outlier_run = 0 if step.accepted else self._outlier_run + 1
+        if self._outlier_run > self.settings.change_detection_count:  # a new surface
             self._ekf.P = self._ekf.P + self._prior_cov
             self.surface_changes += 1
-            self._outlier_run = 0
             step = replace(self._test(y, jac, r), surface_change=True)
+            self._outlier_run = 0 if step.accepted else 1
         if not step.accepted:  # Huber: raise R until the innovation sits on the gate
             r += step.innovation_var * (step.nis / self._gate - 1.0)
         self._ekf.update(
@@ -173,13 +173,7 @@ class LawFilter:
         s = float((jac @ self._ekf.P @ jac.T)[0, 0]) + r
         nis = y * y / s
         log_likelihood = -0.5 * (min(nis, self._gate) + math.log(2.0 * math.pi * s))
-        accepted = nis <= self._gate
-        if accepted:
-            self._outlier_run = 0
-        else:
-            self._outlier_run += 1
-            self.outliers += 1
-        return FilterStep(y, s, nis, log_likelihood, accepted, False)
+        return FilterStep(y, s, nis, log_likelihood, nis <= self._gate, False)
 
     def _linearise(
         self, m: AdhesionMeasurement, friction_scale: float

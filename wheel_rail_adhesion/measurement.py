@@ -17,12 +17,19 @@ from collections import deque
 from dataclasses import dataclass
 
 from .alignment import AlignedSample
+from .estimates import AxleStatus
 from .samples import WHEEL_SPEED
 from .wheelset import Wheelset
 
 ADHESION_CEILING = 1.0
 """Adhesion coefficient no wheel–rail contact exceeds [-]; bounds the plausible wheel
 acceleration for spike rejection (dry clean steel peaks near 0.6)."""
+SPIKE_NOISE_ALLOWANCE = 6.0
+"""Wheel-speed noise sigmas added to the largest physical change before a step counts as
+a spike [-]: an engineering margin; the step of two noisy readings has sigma*sqrt(2), so
+pure Gaussian noise alone exceeds it at ~2e-5 of the steps."""
+SPIKE_RUN_LIMIT = 5
+"""Spikes in a row after which the new level is believed (a real step, not a spike)."""
 
 
 @dataclass(frozen=True)
@@ -48,15 +55,10 @@ class AdhesionMeasurement:
     adhesion_var: float
 
 
-@dataclass(frozen=True, slots=True)
-class MeasurementStatus:
-    """Why no measurement was made this period: 'stale' (with the channels), 'standstill'
-    (V below the minimum speed), or 'gap' (too few samples in the window)."""
-
-    stamp: float
-    axle: str
-    reason: str
-    channels: tuple[str, ...] = ()
+MeasurementStatus = AxleStatus
+"""Why no measurement was made this period: 'stale' (with the channels), 'standstill'
+(V below the minimum speed), or 'gap' (too few samples in the window) — the estimator's
+:class:`~wheel_rail_adhesion.estimates.AxleStatus`, passed on as it is."""
 
 
 class MeasurementBuilder:
@@ -105,13 +107,13 @@ class MeasurementBuilder:
 
     def _is_spike(self, sample: AlignedSample) -> bool:
         last = self._last_accepted
-        if last is not None and self._spike_run < 5:
+        if last is not None and self._spike_run < SPIKE_RUN_LIMIT:
             dt = sample.stamp - last.stamp
             ws = self.wheelset
             torque = max(abs(sample.brake_torque), abs(last.brake_torque))
             if math.isfinite(torque):
                 max_acc = (torque + ws.torque_per_adhesion * ADHESION_CEILING) / ws.wheel_inertia
-                allowed = max_acc * dt + 6.0 * self.noise.wheel_speed
+                allowed = max_acc * dt + SPIKE_NOISE_ALLOWANCE * self.noise.wheel_speed
                 if abs(sample.wheel_speed - last.wheel_speed) > allowed:
                     self._spike_run += 1
                     return True

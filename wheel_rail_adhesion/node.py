@@ -50,9 +50,10 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 
+from .alignment import BACKWARD_JUMP
 from .config_keys import ESTIMATOR_KEYS, RIG_KEY_DESCRIPTIONS, ConfigKey, check_value
 from .estimator import AdhesionEstimate, AdhesionEstimator, EstimatorConfig, Output
-from .rig import RigParameters
+from .rig import DEFAULT_NODE_NAME, RigParameters
 from .ros_messages import (
     DIAGNOSTICS_TOPIC,
     ESTIMATE_TOPIC,
@@ -60,15 +61,14 @@ from .ros_messages import (
     LIMIT_TOPIC,
     DiagnosticsReporter,
     MessageError,
-    estimate_message,
-    limit_message,
+    output_messages,
     sample_from_twist,
     samples_from_joint_state,
     serialize,
 )
 from .samples import BRAKE_TORQUE, CHANNELS, VEHICLE_SPEED, WHEEL_SPEED, Sample
 
-NODE_NAME = "adhesion_estimator"
+NODE_NAME = DEFAULT_NODE_NAME
 RELIABLE_INPUT_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=1000
 )
@@ -77,7 +77,7 @@ OUTPUT_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=100
 )
 """Outputs: reliable, deep enough for the burst of estimates after a delayed input."""
-CLOCK_JUMP_BACK = 1.0
+CLOCK_JUMP_BACK = BACKWARD_JUMP
 """A backward jump of the node clock by more than this [s] (a looping bag under
 use_sim_time) resets the estimator; the same threshold the aligner applies to stamps."""
 LOG_THROTTLE = 5.0
@@ -140,8 +140,10 @@ class AdhesionEstimatorNode(Node):
             if self.get_parameter("reliable_inputs").value
             else qos_profile_sensor_data
         )
-        self._limit_pub = self.create_publisher(Vector3Stamped, LIMIT_TOPIC, OUTPUT_QOS)
-        self._estimate_pub = self.create_publisher(DiagnosticArray, ESTIMATE_TOPIC, OUTPUT_QOS)
+        self._output_pubs = {
+            LIMIT_TOPIC: self.create_publisher(Vector3Stamped, LIMIT_TOPIC, OUTPUT_QOS),
+            ESTIMATE_TOPIC: self.create_publisher(DiagnosticArray, ESTIMATE_TOPIC, OUTPUT_QOS),
+        }
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self._inputs = [
             self.create_subscription(
@@ -280,8 +282,8 @@ class AdhesionEstimatorNode(Node):
         """Publish each estimate at once on both output topics."""
         for out in outputs:
             if isinstance(out, AdhesionEstimate):
-                self._limit_pub.publish(serialize(limit_message(out)))
-                self._estimate_pub.publish(serialize(estimate_message(out)))
+                for topic, raw in output_messages(out):
+                    self._output_pubs[topic].publish(raw)
         self.reporter.observe(outputs)
 
     # -- time ---------------------------------------------------------------------------

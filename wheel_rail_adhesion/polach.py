@@ -30,6 +30,9 @@ REDUCTION_FACTORS: tuple[Parameter, ...] = (
 """Polach's k_A and k_S as bounded parameters (the estimator tracks them with the law)."""
 
 
+_TWO_OVER_PI = 2.0 / np.pi
+
+
 def polach_adhesion(
     creepage_abs: ArrayLike,
     friction: ArrayLike,
@@ -44,8 +47,6 @@ def polach_adhesion(
     ka_eps = k_A * eps
     return (_TWO_OVER_PI * f) * (ka_eps / (1.0 + ka_eps * ka_eps) + np.arctan(k_S * eps))
 
-
-_TWO_OVER_PI = 2.0 / np.pi
 
 
 @dataclass(frozen=True)
@@ -87,4 +88,4 @@ class PolachModel:
     def initial_slope(self) -> Array:
         """d mu/d s at s = 0 [-]: (2/pi)*(k_A + k_S)*stiffness_ratio; for k_A = k_S = 1 this
         equals Kalker's linear theory G*a*b*c11/Q."""
-        return np.asarray((2.0 / np.pi) * (self.k_A + self.k_S) * self.stiffness_ratio)
+        return np.asarray(_TWO_OVER_PI * (self.k_A + self.k_S) * self.stiffness_ratio)

@@ -39,7 +39,15 @@ from .bag_writer import (
     twist_stamped_message,
     write_bag,
 )
-from .samples import BRAKE_TORQUE, CHANNELS, VEHICLE_SPEED, WHEEL_SPEED, Sample
+from .samples import (
+    BRAKE_TORQUE,
+    CHANNELS,
+    JOINT_STATE_FIELD,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+    Sample,
+    stamp_to_seconds,
+)
 
 __all__ = [
     "DEFAULT_TOPICS",
@@ -431,8 +439,7 @@ def _extract(
     skipped: Counter[str],
 ) -> None:
     """Append the samples of one message to ``out``; count what is skipped and why."""
-    stamp_msg = message.header.stamp
-    stamp = stamp_msg.sec + stamp_msg.nanosec * 1e-9  # header.stamp [s]
+    stamp = stamp_to_seconds(message.header.stamp)  # header.stamp [s]
     if channel == VEHICLE_SPEED:
         value = float(message.twist.linear.x)
         if math.isfinite(value):
@@ -441,7 +448,7 @@ def _extract(
             skipped[f"{topic}: non-finite twist.linear.x"] += 1
         return
 
-    array = "velocity" if channel == WHEEL_SPEED else "effort"
+    array = JOINT_STATE_FIELD[channel]
     names = list(message.name)
     values = getattr(message, array)
     if len(names) == 0:

@@ -32,12 +32,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .config_keys import ESTIMATOR_KEYS, check_value
+from .estimates import AdhesionEstimate
 from .replay_writer import BAG_NAME, CSV_NAME, BackgroundWriter, WriterError
 from .replay_writer import CSV_COLUMNS as CSV_COLUMNS  # the columns of estimates.csv
-from .rig import RIG_KEYS, load_params_file
+from .rig import DEFAULT_NODE_NAME, RIG_KEYS, load_params_file
 
 if TYPE_CHECKING:
-    from .estimator import AdhesionEstimate, AdhesionEstimator, AxleStatus, EstimatorConfig
+    from .estimates import AxleStatus
+    from .estimator import AdhesionEstimator, EstimatorConfig
     from .rig import RigParameters
     from .samples import Sample
 
@@ -47,7 +49,7 @@ if TYPE_CHECKING:
 PLOT_NAME = "replay.png"
 DIAGNOSTICS_PERIOD = 1.0
 """Data time between two /diagnostics reports in the output bag [s] (the node's default)."""
-NODE_NAME = "adhesion_estimator"
+NODE_NAME = DEFAULT_NODE_NAME
 """Name the diagnostics carry: the replay stands in for the node."""
 DEFAULT_OUT = Path("out") / "replay"
 """Parent of the default output directory ``out/replay/<bag name>``."""
@@ -169,15 +171,12 @@ class _Outputs:
 
     def __init__(self, writer: BackgroundWriter, axles: Sequence[str]) -> None:
         from . import ros_messages
-        from .estimator import AdhesionEstimate
         from .replay_plot import Series
 
         self._rm = ros_messages
-        self._estimate_type = AdhesionEstimate
         self._writer = writer
         self.reporter = ros_messages.DiagnosticsReporter(NODE_NAME, axles)
         self.series = {axle: Series() for axle in axles}
-        self.estimates: Counter[str] = Counter()
         self.statuses: dict[str, Counter[str]] = {axle: Counter() for axle in axles}
         self.last: dict[str, AdhesionEstimate] = {}
 
@@ -185,7 +184,7 @@ class _Outputs:
         if not outputs:  # most samples complete nothing
             return
         for out in outputs:
-            if not isinstance(out, self._estimate_type):
+            if not isinstance(out, AdhesionEstimate):
                 self.statuses[out.axle][out.reason] += 1
                 continue
             self._writer.add(out)
@@ -196,7 +195,6 @@ class _Outputs:
             s.limit.append(out.adhesion_limit)
             s.limit_std.append(out.adhesion_limit_std)
             s.vehicle_speed.append(out.vehicle_speed)
-            self.estimates[out.axle] += 1
             self.last[out.axle] = out
         self.reporter.observe(outputs)
 
@@ -361,7 +359,7 @@ def _axle_summaries(axles: Sequence[str], outputs: _Outputs) -> dict[str, AxleSu
             adhesion_limit=last.adhesion_limit if last else float("nan"),
             adhesion_limit_std=last.adhesion_limit_std if last else float("nan"),
             friction_law=last.friction_law if last else "",
-            estimates=outputs.estimates[axle],
+            estimates=len(outputs.series[axle].t),
             statuses=dict(outputs.statuses[axle]),
         )
     return out
@@ -400,25 +398,20 @@ def add_replay_parser(subparsers: argparse._SubParsersAction) -> None:
         help=f"output directory (default: {DEFAULT_OUT}/<bag name>)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.set_defaults(
-        run=run_replay, user_errors=(ReplayError,)
-    )
+    from .recording import RecordingError  # the CLI imports it for analyze anyway
+
+    parser.set_defaults(run=run_replay, user_errors=(ReplayError, RecordingError))
 
 
 def run_replay(args: argparse.Namespace) -> int:
     """The ``replay`` command: replay, print the summary. User errors propagate as
-    ReplayError (the CLI prints them in one line), ValueError or OSError."""
-    from .recording import RecordingError
-
+    ReplayError or RecordingError (the CLI prints them in one line), ValueError or
+    OSError."""
     bag = Path(args.bag)
     out_dir = args.out if args.out is not None else DEFAULT_OUT / (bag.resolve().name)
-    try:
-        summary = replay(
-            bag, params=args.params, law=args.law, out_dir=out_dir,
-            progress=not args.no_progress,
-        )
-    except RecordingError as err:
-        raise ReplayError(str(err)) from None
+    summary = replay(
+        bag, params=args.params, law=args.law, out_dir=out_dir, progress=not args.no_progress,
+    )
     for warning in summary.warnings:
         print(f"wheel-rail-adhesion: warning: {warning}", file=sys.stderr)
     print(format_summary(summary))

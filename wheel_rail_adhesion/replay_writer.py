@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import operator
 import os
 import pickle
 import shutil
@@ -44,6 +45,8 @@ CSV_COLUMNS = (
 )
 """Columns of estimates.csv: t [s], axle, V [m/s], s [-], mu [-], mu_max [-], its std [-],
 s_opt [-], friction law."""
+_csv_row = operator.attrgetter("stamp", *CSV_COLUMNS[1:])
+"""The CSV row of an estimate (column ``t`` is its stamp [s])."""
 CSV_NAME = "estimates.csv"
 BAG_NAME = "estimates_bag"
 BATCH = 64
@@ -86,10 +89,10 @@ class ReplayFiles:
         rm, bag, row = self._rm, self._bag, self._csv.writerow
         for item in items:
             if isinstance(item, AdhesionEstimate):
-                row([item.stamp, *(getattr(item, c) for c in CSV_COLUMNS[1:])])
+                row(_csv_row(item))
                 stamp_ns = rm.seconds_to_nanoseconds(item.stamp)
-                bag.write(rm.LIMIT_TOPIC, stamp_ns, rm.serialize(rm.limit_message(item)))
-                bag.write(rm.ESTIMATE_TOPIC, stamp_ns, rm.serialize(rm.estimate_message(item)))
+                for topic, raw in rm.output_messages(item):
+                    bag.write(topic, stamp_ns, raw)
             else:
                 bag.write(*item)
         self._csv_file.flush()

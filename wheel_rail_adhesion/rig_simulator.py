@@ -43,10 +43,11 @@ from .rig_effects import Effects
 from .rig_profiles import CreepageProfile, SpeedProfile, SupplySchedule
 from .rig_sensors import SensorSuite
 from .samples import BRAKE_TORQUE, CHANNELS, VEHICLE_SPEED, WHEEL_SPEED
+from .truth import TRUTH_COLUMNS as CONTRACT_TRUTH_COLUMNS
 
 Array = NDArray[np.float64]
 
-TRUTH_COLUMNS = ("t", "V", "omega", "Tb", "s", "mu", "mu_max", "s_opt", "h", "T")
+TRUTH_COLUMNS = (*CONTRACT_TRUTH_COLUMNS, "h", "T")
 """truth.csv columns: the eight of bag-format.md, then the layer h [-] and the temperature
 rise T [K] (the model's states)."""
 

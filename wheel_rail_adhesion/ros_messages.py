@@ -39,7 +39,14 @@ from sensor_msgs.msg import JointState
 
 from .bag_writer import ros2_typestore
 from .estimates import AdhesionEstimate, AxleStatus, Output
-from .samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED, Sample
+from .samples import (  # stamp_to_seconds, JOINT_STATE_FIELD: re-exported for the node
+    BRAKE_TORQUE,
+    JOINT_STATE_FIELD,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+    Sample,
+    stamp_to_seconds,
+)
 
 LIMIT_TOPIC = "adhesion_limit"
 """Topic of the :func:`limit_message` outputs (relative: remappable, namespaced)."""
@@ -59,8 +66,6 @@ OUTPUT_TYPES: Mapping[str, str] = {
 }
 """Message type (rosbag2 spelling) of each output topic."""
 
-JOINT_STATE_FIELD: Mapping[str, str] = {WHEEL_SPEED: "velocity", BRAKE_TORQUE: "effort"}
-"""JointState array carrying each per-axle channel (bag-format.md)."""
 
 REJECTION_REASONS: tuple[str, ...] = (
     "non_finite",
@@ -94,15 +99,6 @@ class MessageError(ValueError):
 
 
 # --- time ------------------------------------------------------------------------------
-
-
-def stamp_to_seconds(stamp: Time) -> float:
-    """``builtin_interfaces/Time`` as float seconds.
-
-    The same expression as the recording reader's, so live and recorded messages give
-    bit-identical sample stamps.
-    """
-    return stamp.sec + stamp.nanosec * 1e-9
 
 
 def seconds_to_stamp(seconds: float) -> Time:
@@ -258,6 +254,15 @@ def estimate_message(estimate: AdhesionEstimate) -> DiagnosticArray:
         values=values,
     )
     return DiagnosticArray(header=_header(estimate.stamp), status=[status])
+
+
+def output_messages(estimate: AdhesionEstimate) -> tuple[tuple[str, bytes], ...]:
+    """(topic, CDR bytes) of both messages one estimate is published as: what the node
+    publishes and the replay writes, in that order."""
+    return (
+        (LIMIT_TOPIC, serialize(limit_message(estimate))),
+        (ESTIMATE_TOPIC, serialize(estimate_message(estimate))),
+    )
 
 
 def estimates_from_message(msg: Any) -> list[AdhesionEstimate]:

@@ -41,8 +41,8 @@ from .rig import DEFAULT_NODE_NAME, RigParameters
 from .rig_simulator import TRUTH_COLUMNS, SimulationResult, simulate
 from .samples import BRAKE_TORQUE, CHANNELS, VEHICLE_SPEED, WHEEL_SPEED
 from .scenarios import SCENARIOS, apply_overrides, get_scenario
+from .truth import TRUTH_FILE_NAME
 
-TRUTH_FILE_NAME = "truth.csv"
 """Name of the truth file beside ``metadata.yaml``."""
 
 

@@ -19,6 +19,10 @@ from .estimates import AdhesionEstimate
 Array = NDArray[np.float64]
 
 TRUTH_COLUMNS = ("t", "V", "omega", "Tb", "s", "mu", "mu_max", "s_opt")
+"""The columns every truth.csv holds (bag-format.md): t [s], V [m/s], omega [rad/s], Tb
+[N m], s, mu, mu_max, s_opt [-]."""
+TRUTH_FILE_NAME = "truth.csv"
+"""A simulated recording's ground truth, beside its metadata.yaml."""
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,12 @@ def load_truth(path: str | Path) -> Truth:
         raise ValueError(f"{path}: truth.csv lacks column(s) {', '.join(missing)}")
     cols = {name: np.asarray(data[name], dtype=float) for name in data.dtype.names}
     return Truth(cols["t"], cols["s"], cols["mu"], cols["mu_max"], cols["s_opt"], cols)
+
+
+def truth_beside(bag: str | Path) -> Truth | None:
+    """The truth.csv of recording folder ``bag``, or None when it has none (a real rig)."""
+    path = Path(bag) / TRUTH_FILE_NAME
+    return load_truth(path) if path.is_file() else None
 
 
 @dataclass(frozen=True)

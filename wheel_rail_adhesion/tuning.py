@@ -79,7 +79,7 @@ from .estimator import AdhesionEstimate, AdhesionEstimator, EstimatorConfig, Inn
 from .recording import IncompleteRecordingError, open_recording
 from .rig import RigParameters
 from .samples import Sample
-from .truth import Truth, load_truth, score_limits
+from .truth import Truth, score_limits, truth_beside
 
 SCORE_VERSION = 1
 """Version of the score definition; part of every cache key (bump when the score changes)."""
@@ -100,7 +100,6 @@ WIDENING_KEYS = frozenset({"model_noise", "parameter_drift", "wheel_speed_noise"
 CANDIDATE_KEYS: tuple[str, ...] = (
     *(k.name for k in ESTIMATOR_KEYS if k.runtime), "stale_timeout")
 """Keys that may be tuned: the runtime (tuning) keys and the stale timeout."""
-TRUTH_FILE_NAME = "truth.csv"
 
 _KEYS: dict[str, ConfigKey] = {k.name: k for k in ESTIMATOR_KEYS}
 _COMPLEMENT = frozenset({"gate_probability"})
@@ -253,8 +252,7 @@ def _samples(path: str, _stat: tuple[Any, ...]) -> tuple[tuple[Sample, ...], str
 
 @lru_cache(maxsize=16)
 def _truth(path: str, _stat: tuple[Any, ...]) -> Truth | None:
-    file = Path(path) / TRUTH_FILE_NAME
-    return load_truth(file) if file.is_file() else None
+    return truth_beside(path)
 
 
 # --- the search space --------------------------------------------------------------------
