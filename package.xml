@@ -21,6 +21,7 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <!-- filterpy and rosbags are not rosdep keys on every platform: they come from pip
        (requirements.txt), see README.md. -->
 

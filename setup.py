@@ -39,6 +39,7 @@ setup(
         "numpy",
         "scipy",
         "filterpy",
+        "numba",
         "rosbags",
         "matplotlib",
         "pyyaml",
@@ -47,7 +48,7 @@ setup(
         "distributed",
     ],
     python_requires=">=3.11",
-    zip_safe=True,
+    zip_safe=False,  # numba caches its compiled kernels beside the modules
     maintainer="wheel_rail_adhesion maintainers",
     maintainer_email="wheel-rail-adhesion@example.com",
     description="Online wheel-rail adhesion estimation: ROS-free core, ROS 2 node, bag replay.",

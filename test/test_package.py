@@ -36,6 +36,7 @@ EXEC_DEPENDS = {
     "python3-scipy",
     "python3-yaml",
     "python3-matplotlib",
+    "python3-numba",
 }
 TEST_DEPENDS = {"ament_copyright", "ament_flake8", "ament_pep257", "python3-pytest"}
 ESTIMATOR_KEYS = {key.name for key in config_keys_module.ESTIMATOR_KEYS}
@@ -129,8 +130,8 @@ def test_setup_entry_points(setup_kwargs: dict[str, Any]) -> None:
 
 def test_setup_install_requires_runtime_deps(setup_kwargs: dict[str, Any]) -> None:
     requires = set(setup_kwargs["install_requires"])
-    assert requires == {"numpy", "scipy", "filterpy", "rosbags", "matplotlib", "pyyaml", "tqdm",
-                        "dask", "distributed"}
+    assert requires == {"numpy", "scipy", "filterpy", "numba", "rosbags", "matplotlib",
+                        "pyyaml", "tqdm", "dask", "distributed"}
     pinned = {
         line.split("==")[0].strip().lower()
         for line in (REPO / "requirements.txt").read_text().splitlines()

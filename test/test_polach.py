@@ -10,7 +10,7 @@ import pytest
 from wheel_rail_adhesion.adhesion_limit import model_adhesion_limit
 from wheel_rail_adhesion.contact import ContactPatch, hertz_contact
 from wheel_rail_adhesion.friction_laws import Coulomb, PolachExponential
-from wheel_rail_adhesion.polach import PolachModel
+from wheel_rail_adhesion.polach import PolachModel, polach_adhesion, polach_adhesion_scalar
 
 CONTACT = hertz_contact(wheel_radius=0.46, rail_radius=0.3, normal_load=65e3)
 
@@ -85,3 +85,17 @@ def test_polach_2005_dry_and_wet_parameter_sets_give_plausible_peaks() -> None:
         assert np.all(np.diff(limit.adhesion_max) < 0.0)
         assert np.all(np.diff(limit.optimal_creepage) < 0.0)
     assert np.all(dry.adhesion_max > wet.adhesion_max + 0.1)
+
+
+def test_compiled_formula_is_polach_2005_eq_12_and_14_and_broadcasts() -> None:
+    rng = np.random.default_rng(7)
+    s = rng.uniform(0.0, 0.5, size=(6, 1))
+    f = rng.uniform(0.05, 0.6, size=(1, 5))
+    ratio, k_a, k_s = 150.0, 0.7, 0.2
+    eps = ratio * s / f
+    expected = 2.0 * f / np.pi * (k_a * eps / (1.0 + (k_a * eps) ** 2) + np.arctan(k_s * eps))
+    mu = polach_adhesion(s, f, ratio, k_a, k_s)
+    assert mu.shape == (6, 5) and mu == pytest.approx(expected, rel=1e-14)
+    assert polach_adhesion_scalar(float(s[2, 0]), float(f[0, 3]), ratio, k_a, k_s) == mu[2, 3]
+    assert polach_adhesion(0, 1, 1, 1, 1) == 0.0  # integers cast
+    assert 0.0 < polach_adhesion(0.1, 0.0, ratio, 1.0, 1.0) <= 1e-9  # f floored, no 0/0

@@ -63,6 +63,12 @@ class CreepCurve:
         self._all_logistic = bool(self._logistic.all())
 
     @property
+    def stiffness_ratio(self) -> float:
+        """pi*G*a*b*c11/(4*Q) [-] of the contact: eps = stiffness_ratio*|s|/f (Polach 2005,
+        eq. 12)."""
+        return self._stiffness
+
+    @property
     def dim(self) -> int:
         """Number of estimated parameters (law parameters + k_A + k_S)."""
         return len(self.parameters)
@@ -114,6 +120,22 @@ class CreepCurve:
     ) -> Array:
         """|mu| [-] at |s| >= 0 given as an array: :meth:`adhesion` without the sign, for
         the estimator's hot path (its callers know the sign)."""
+        f, k_a, k_s = self.friction_and_factors(u, creepage_abs, vehicle_speed, friction_scale)
+        return polach_adhesion(creepage_abs, f, self._stiffness, k_a, k_s)
+
+    def friction_and_factors(
+        self,
+        u: ArrayLike,
+        creepage_abs: NDArray[np.float64],
+        vehicle_speed: ArrayLike,
+        friction_scale: float | NDArray[np.float64] = 1.0,
+    ) -> tuple[Array, Array, Array]:
+        """The arguments of Polach's formula for parameter rows ``u``: the friction f [-]
+        at the sliding speed |s|*V, and k_A, k_S [-] (shape ``u.shape[:-1]``).
+
+        mu = polach_adhesion(|s|, f, :attr:`stiffness_ratio`, k_A, k_S): what
+        :meth:`adhesion_magnitude` evaluates, and what compiled kernels take apart.
+        """
         x = self.physical(u)
         law = self.law_type.from_vector(x[..., : self._n_law])
         f = law.evaluate(creepage_abs * vehicle_speed, vehicle_speed)
@@ -124,4 +146,4 @@ class CreepCurve:
             k_s = x[..., self._n_law + 1]
         else:
             k_s = self.slip_area_ratio * k_a
-        return polach_adhesion(creepage_abs, f, self._stiffness, k_a, k_s)
+        return f, k_a, k_s

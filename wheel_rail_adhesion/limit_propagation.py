@@ -14,10 +14,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from filterpy.kalman import MerweScaledSigmaPoints, unscented_transform
+from filterpy.kalman import MerweScaledSigmaPoints
+from numba import njit
 from numpy.typing import NDArray
 
 from .creep_curve import CreepCurve
+from .polach import polach_adhesion_scalar
 
 Array = NDArray[np.float64]
 
@@ -47,14 +49,12 @@ class LimitPropagator:
         self._log_grid = np.linspace(np.log(creepage_min), np.log(creepage_max), points)
         self._grid = np.exp(self._log_grid)
         self._step = float(self._log_grid[1] - self._log_grid[0])
-        self._neighbours = np.array([-1, 0, 1])
         # alpha = 1, kappa = 0: sigma points at +-sqrt(n) std, all weights positive;
         # filterpy takes the rows of an upper factor: numpy's lower Cholesky, transposed
         self._points = MerweScaledSigmaPoints(curve.dim, alpha=1.0, beta=2.0, kappa=0.0)
         n = curve.dim
         self._spread = self._points.alpha**2 * (n + self._points.kappa)  # lambda + n
-        # flat index of (sigma point, grid point - 1 .. + 1) at grid index 0, per row
-        self._stencil = (np.arange(2 * n + 1) * points)[:, None] + self._neighbours
+        self._shape = (2 * n + 1, points)  # sigma points x grid points
 
     def propagate(
         self, mean: Array, cov: Array, vehicle_speed: float, friction_scale: float = 1.0
@@ -64,42 +64,126 @@ class LimitPropagator:
             sigmas = self._sigma_points(mean, cov)
         except np.linalg.LinAlgError:  # rounding made P indefinite: nudge it
             sigmas = self._sigma_points(mean, _symmetric(cov))
-        mu = self.curve.adhesion_magnitude(
+        friction, k_a, k_s = self.curve.friction_and_factors(
             sigmas[:, None, :], self._grid, vehicle_speed, friction_scale
         )
-        outputs = np.empty((len(sigmas), 2))
-        outputs[:, 0], outputs[:, 1] = self._global_peak(mu)
-        m, c = unscented_transform(outputs, self._points.Wm, self._points.Wc)
+        (limit, limit_var), (creepage, creepage_var) = peak_moments(
+            self._per_grid_point(friction),
+            self._grid,
+            self.curve.stiffness_ratio,
+            np.ascontiguousarray(k_a, dtype=float).reshape(-1),
+            np.ascontiguousarray(k_s, dtype=float).reshape(-1),
+            self._step,
+            self._points.Wm,
+            self._points.Wc,
+        )
         return LimitEstimate(
-            float(m[0]), math.sqrt(max(float(c[0, 0]), 0.0)),
-            float(m[1]), math.sqrt(max(float(c[1, 1]), 0.0)),
+            limit, math.sqrt(max(limit_var, 0.0)), creepage, math.sqrt(max(creepage_var, 0.0))
+        )
+
+    def _per_grid_point(self, friction: Array) -> Array:
+        """f as the kernel takes it: a C-ordered float array of one value per sigma point
+        and grid point (a law constant in w gives one column)."""
+        if np.shape(friction) != self._shape:
+            friction = np.broadcast_to(friction, self._shape).copy()
+        return np.ascontiguousarray(friction, dtype=float)
+
+    def _sigma_points(self, mean: Array, cov: Array) -> Array:
+        return sigma_points(
+            np.ascontiguousarray(mean, dtype=float),
+            np.ascontiguousarray(cov, dtype=float),
+            self._spread,
         )
 
 
-    def _sigma_points(self, mean: Array, cov: Array) -> Array:
-        """The sigma points of filterpy's MerweScaledSigmaPoints (same order, so its weights
-        Wm, Wc apply), in one vectorised expression instead of its loop over dimensions:
-        the mean, then mean +- the rows of the factor of (lambda + n) P."""
-        rows = np.linalg.cholesky(self._spread * cov).T
-        return np.concatenate((mean[None, :], mean + rows, mean - rows))
+@njit("float64[:, ::1](float64[::1], float64[:, ::1], float64)", cache=True)
+def sigma_points(mean: Array, cov: Array, spread: float) -> Array:
+    """The sigma points of filterpy's MerweScaledSigmaPoints, in its order (so that its
+    weights Wm, Wc apply): the mean, then mean +- the rows of the upper Cholesky factor of
+    ``spread`` * P (spread = lambda + n). LinAlgError when P is not positive definite.
 
-    def _global_peak(self, mu: Array) -> tuple[Array, Array]:
-        """Global maximum of each row of ``mu`` on the log grid and its creepage, refined by
-        the parabola through the three grid points around it (in log creepage): vertex at
-        offset d = (l - r) / (2 (l - 2m + r)) steps, value m - (l - r) d / 4.
+    Compiled (numba; its Cholesky reads the lower triangle, as numpy's does): filterpy
+    loops over the dimensions in Python, an array version needs several numpy calls."""
+    rows = np.linalg.cholesky(spread * cov).T
+    n = len(mean)
+    points = np.empty((2 * n + 1, n))
+    points[0] = mean
+    for i in range(n):
+        points[1 + i] = mean + rows[i]
+        points[1 + n + i] = mean - rows[i]
+    return points
 
-        The hot path of the online estimator: one evaluation of the curve per sigma point
-        and grid point, nothing else. :func:`~wheel_rail_adhesion.adhesion_limit.
-        adhesion_limit` is the full analysis (first peak, saturation) for reports.
-        """
-        i = np.minimum(np.maximum(mu.argmax(axis=1), 1), mu.shape[1] - 2)  # interior index
-        left, mid, right = mu.ravel()[self._stencil + i[:, None]].T
-        slope = left - right
-        curvature = np.minimum(left - 2.0 * mid + right, -1e-300)  # <= 0 at a grid maximum
-        offset = np.minimum(np.maximum(0.5 * slope / curvature, -1.0), 1.0)
-        peak = np.maximum(mid - 0.25 * slope * offset, mid)
-        creepage = self._grid[i] * np.exp(offset * self._step)
-        return peak, creepage
+
+@njit(cache=True)
+def _parabolic_peak(
+    mu: Array, creepage: Array, best: int, log_step: float
+) -> tuple[float, float]:
+    """Vertex of the parabola (in ln s) through the grid maximum ``best`` and its two
+    neighbours (an end point takes its inner neighbour's stencil): offset
+    d = (l - r) / (2 (l - 2m + r)) steps, limited to one step, value m - (l - r) d / 4."""
+    i = min(max(best, 1), len(mu) - 2)
+    left, mid, right = mu[i - 1], mu[i], mu[i + 1]
+    slope = left - right
+    curvature = min(left - 2.0 * mid + right, -1e-300)  # <= 0 at a grid maximum
+    offset = min(max(0.5 * slope / curvature, -1.0), 1.0)
+    return max(mid - 0.25 * slope * offset, mid), creepage[i] * math.exp(offset * log_step)
+
+
+@njit(cache=True)
+def _weighted_moments(values: Array, wm: Array, wc: Array) -> tuple[float, float]:
+    """sum Wm_i v_i and sum Wc_i (v_i - mean)^2: the unscented transform of one output."""
+    mean = 0.0
+    for i in range(len(values)):
+        mean += wm[i] * values[i]
+    var = 0.0
+    for i in range(len(values)):
+        var += wc[i] * (values[i] - mean) ** 2
+    return mean, var
+
+
+@njit(
+    "Tuple((UniTuple(float64, 2), UniTuple(float64, 2)))(float64[:, ::1], float64[::1], "
+    "float64, float64[::1], float64[::1], float64, float64[::1], float64[::1])",
+    cache=True,
+)
+def peak_moments(
+    friction: Array,
+    creepage: Array,
+    stiffness_ratio: float,
+    k_a: Array,
+    k_s: Array,
+    log_step: float,
+    wm: Array,
+    wc: Array,
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Weighted mean and variance of the global peak mu_max and of its creepage s_opt over
+    the sigma points: the unscented transform's moments (filterpy's
+    ``unscented_transform`` with weights Wm, Wc, its diagonal).
+
+    Row r of ``friction`` (sigma points x grid points) is f on the log-spaced ``creepage``
+    grid (step ``log_step`` in ln s) with reduction factors ``k_a[r]``, ``k_s[r]``; mu is
+    Polach's (:func:`~wheel_rail_adhesion.polach.polach_adhesion_scalar`). Each row's
+    maximum on the grid is refined by the parabola through the grid points around it.
+
+    The online estimator's hot path, compiled (numba) so that the ~20 numpy calls of an
+    array version become one: the curve of every sigma point, its peak and the moments,
+    nothing else. :func:`~wheel_rail_adhesion.adhesion_limit.adhesion_limit` is the full
+    analysis (first peak, saturation) for reports.
+    """
+    rows, points = friction.shape
+    peaks = np.empty(rows)
+    peak_creepages = np.empty(rows)
+    mu = np.empty(points)
+    for r in range(rows):
+        best = 0
+        for j in range(points):
+            mu[j] = polach_adhesion_scalar(
+                creepage[j], friction[r, j], stiffness_ratio, k_a[r], k_s[r]
+            )
+            if mu[j] > mu[best]:
+                best = j
+        peaks[r], peak_creepages[r] = _parabolic_peak(mu, creepage, best, log_step)
+    return _weighted_moments(peaks, wm, wc), _weighted_moments(peak_creepages, wm, wc)
 
 
 def _symmetric(cov: Array) -> Array:

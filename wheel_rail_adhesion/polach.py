@@ -12,9 +12,11 @@ and of creepage evaluate together.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit, vectorize
 from numpy.typing import ArrayLike, NDArray
 
 from .contact import ContactPatch
@@ -30,23 +32,34 @@ REDUCTION_FACTORS: tuple[Parameter, ...] = (
 """Polach's k_A and k_S as bounded parameters (the estimator tracks them with the law)."""
 
 
-_TWO_OVER_PI = 2.0 / np.pi
+_TWO_OVER_PI = 2.0 / math.pi
+_FRICTION_FLOOR = 1e-9
+"""Smallest friction coefficient in eps = stiffness_ratio*|s|/f [-]: a law at f = 0 gives
+mu = 0, not a division by zero."""
 
 
-def polach_adhesion(
-    creepage_abs: ArrayLike,
-    friction: ArrayLike,
-    stiffness_ratio: float,
-    k_A: ArrayLike,
-    k_S: ArrayLike,
-) -> Array:
-    """mu [-] for |s| >= 0, friction f at the sliding speed, eps = stiffness_ratio*|s|/f
-    (Polach 2005, eqs. 12 and 14). The bare equation, for callers that cache the ratio."""
-    f = np.maximum(friction, 1e-9)
-    eps = (stiffness_ratio * np.asarray(creepage_abs, dtype=float)) / f
+def _polach_formula(
+    creepage_abs: float, friction: float, stiffness_ratio: float, k_A: float, k_S: float
+) -> float:
+    f = max(friction, _FRICTION_FLOOR)
+    eps = stiffness_ratio * creepage_abs / f
     ka_eps = k_A * eps
-    return (_TWO_OVER_PI * f) * (ka_eps / (1.0 + ka_eps * ka_eps) + np.arctan(k_S * eps))
+    return _TWO_OVER_PI * f * (ka_eps / (1.0 + ka_eps * ka_eps) + math.atan(k_S * eps))
 
+
+polach_adhesion_scalar = njit(cache=True)(_polach_formula)
+""":func:`polach_adhesion` for one point, for the compiled kernels of the estimator
+(:mod:`~wheel_rail_adhesion.limit_propagation`): the very same formula."""
+
+polach_adhesion = vectorize(
+    ["float64(float64, float64, float64, float64, float64)"], cache=True
+)(_polach_formula).ufunc  # the plain numpy ufunc: no dispatch layer
+polach_adhesion.__doc__ = """polach_adhesion(creepage_abs, friction, stiffness_ratio, k_A, k_S)
+
+mu [-] for |s| >= 0, friction f at the sliding speed, eps = stiffness_ratio*|s|/f
+(Polach 2005, eqs. 12 and 14). The bare equation, for callers that cache the ratio: a
+numpy ufunc (compiled by numba), so every argument broadcasts and one pass over the
+arrays does the whole formula."""
 
 
 @dataclass(frozen=True)
