@@ -103,3 +103,23 @@ def test_analyze_writes_its_report(tmp_path) -> None:
     assert yaml.safe_load((tmp_path / "model.yaml").read_text())
     for f in ("report.md", "residuals.png", "curves.png"):
         assert (tmp_path / f).stat().st_size > 0
+
+
+def test_analyze_reads_its_params_as_the_replay_does(tmp_path) -> None:
+    from wheel_rail_adhesion.analysis_report import run_analysis
+    from wheel_rail_adhesion.rig import RIG_KEYS, load_params_file
+
+    estimator_only = tmp_path / "tuned.yaml"  # no rig keys: those come from BAG/rig.yaml
+    estimator_only.write_text("adhesion_estimator:\n  ros__parameters:\n"
+                              "    model_noise: 0.005\n")
+    run_analysis(BAGS / NAME, params=estimator_only, out_dir=tmp_path / "an")
+    model = load_params_file(tmp_path / "an" / "model.yaml")
+    assert model["model_noise"] == 0.005
+    rig = load_params_file(BAGS / NAME / "rig.yaml")
+    assert {k: model[k] for k in RIG_KEYS} == rig
+
+    estimator_only.write_text("adhesion_estimator:\n  ros__parameters:\n"
+                              "    model_noise: -1.0\n")
+    with pytest.raises(ValueError, match=r"model_noise = -1\.0 below its minimum"):
+        run_analysis(BAGS / NAME, params=estimator_only, out_dir=tmp_path / "bad")
+    assert not (tmp_path / "bad").exists()

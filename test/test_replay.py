@@ -323,3 +323,12 @@ def test_cli_unknown_law(tmp_path: Path) -> None:
     bag = short_copy(tmp_path, "law")
     assert_one_line_error(run_cli(bag, "--law", "teflon", "--out", tmp_path / "out"),
                           "unknown friction_law 'teflon'", "auto")
+
+
+def test_replay_refuses_a_rig_sheet_the_node_refuses(tmp_path: Path) -> None:
+    bag = short_copy(tmp_path, "big_wheel")
+    sheet = bag / "rig.yaml"
+    sheet.write_text(sheet.read_text().replace("wheel_radius: 0.46", "wheel_radius: 4.6"))
+    assert_one_line_error(run_cli(bag, "--out", tmp_path / "out"), str(sheet),
+                          "wheel_radius = 4.6 above its maximum 2.0 [m]")
+    assert not (tmp_path / "out").exists()  # refused before anything is written

@@ -13,6 +13,7 @@ from wheel_rail_adhesion.rig import (
     ParamsFileError,
     RigParameters,
     load_params_file,
+    params_file_text,
 )
 
 REPO = Path(__file__).resolve().parents[1]
@@ -234,3 +235,23 @@ def test_exponent_numbers_read_as_ros_reads_them(tmp_path: Path) -> None:
     assert params["wheel_inertia"] == 220.0
     assert params["name"] == "e10"
     assert params["count"] == 3 and isinstance(params["count"], int)
+
+
+def test_params_file_text_reads_back(tmp_path: Path) -> None:
+    import numpy as np
+
+    values = RIG | {"axles": ("wheelset_1", "wheelset_2"), "model_noise": np.float64(0.004),
+                    "change_detection_count": np.int64(3), "shear_modulus": 8.1e10,
+                    "effect": "none", "reliable_inputs": True}
+    path = write(tmp_path / "p.yaml", params_file_text(values, comments=["a sheet", "", "x"]))
+    text = path.read_text()
+    assert text.startswith("# a sheet\n#\n# x\nadhesion_estimator:\n  ros__parameters:\n")
+    assert "axles: [wheelset_1, wheelset_2]" in text
+    back = load_params_file(path)
+    assert back == values | {"axles": ["wheelset_1", "wheelset_2"]}
+    assert type(back["model_noise"]) is float and type(back["change_detection_count"]) is int
+
+
+def test_params_file_text_refuses_what_ros_cannot_hold() -> None:
+    with pytest.raises(TypeError, match="cannot write parameter value"):
+        params_file_text({"x": {"nested": 1}})

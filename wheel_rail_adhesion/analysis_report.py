@@ -15,13 +15,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from .analysis import Analysis, CandidateScore, Fit, MeasuredSeries, analyze_samples
 from .effects import EFFECTS, SpeedDependence
-from .estimator import PRIOR_PREFIX, EstimatorConfig
+from .estimator import PRIOR_PREFIX
 from .recording import open_recording
-from .rig import DEFAULT_NODE_NAME, RigParameters, load_params_file
+from .rig import params_file_text
 from .truth import Truth, truth_beside
 
 MODEL_PRIOR_SPREAD = 0.3
@@ -33,20 +32,19 @@ def run_analysis(
     bag: Path, *, params: Path | None = None, law: str | None = None, out_dir: Path
 ) -> Analysis:
     """Analyse recording ``bag`` and write the report files into ``out_dir``."""
+    from .replay import load_configuration
+
     recording = open_recording(bag)
-    params_file = params or recording.rig_file
-    if params_file is None:
+    if params is None and recording.rig_file is None:
         raise ValueError(f"{bag}: no rig.yaml beside metadata.yaml; pass --params")
-    values = load_params_file(params_file)
-    rig = RigParameters.from_params(values)
-    config = EstimatorConfig.from_params(values)
-    law = law or config.friction_law
+    rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
+    law = config.friction_law
     if law == "auto":
         raise ValueError("analyze fits one law; choose one with --law (e.g. polach_exponential)")
     samples = list(recording.samples())
     analysis = analyze_samples(samples, rig, law=law, config=config)
     truth = truth_beside(bag)
-    write_report(analysis, out_dir, params=values, truth=truth)
+    write_report(analysis, out_dir, params=rig.to_params() | config.to_params(), truth=truth)
     return analysis
 
 
@@ -128,12 +126,9 @@ def _write_model(path: Path, params: dict[str, Any], analysis: Analysis,
     values["slip_area_ratio"] = min(max(law["k_S"] / law["k_A"], 0.02), 1.0)
     values |= {f"{PRIOR_PREFIX}{k}": v for k, v in law.items() if k != "k_S"}
     values["prior_spread"] = MODEL_PRIOR_SPREAD
-    if "axles" in values:
-        values["axles"] = list(values["axles"])
-    header = (f"# written by wheel-rail-adhesion analyze: {analysis.law} with effect "
-              f"{analysis.effect}\n")
-    path.write_text(header + yaml.safe_dump({DEFAULT_NODE_NAME: {"ros__parameters": values}},
-                                            sort_keys=False))
+    comment = (f"written by wheel-rail-adhesion analyze: {analysis.law} with effect "
+               f"{analysis.effect}")
+    path.write_text(params_file_text(values, comments=[comment]), encoding="utf-8")
 
 
 def _write_markdown(path: Path, report: dict[str, Any]) -> None:

@@ -6,6 +6,7 @@ names, and :meth:`EstimatorConfig.from_params` reads them — one list, no drift
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -77,6 +78,16 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
 """The estimator keys; ``runtime`` ones are tuning parameters the node lets you set live."""
 
 ALL_KEYS: tuple[ConfigKey, ...] = RIG_KEY_DESCRIPTIONS + ESTIMATOR_KEYS
+
+
+def invalid_values(values: Mapping[str, Any], keys: Sequence[ConfigKey] = ALL_KEYS) -> list[str]:
+    """Why the values of ``keys`` in ``values`` are unacceptable, one reason per key (keys
+    not in ``values`` are skipped): the one range check of the node and the replay."""
+    return [
+        reason
+        for key in keys
+        if key.name in values and (reason := check_value(key, values[key.name])) is not None
+    ]
 
 
 def check_value(key: ConfigKey, value: Any) -> str | None:

@@ -51,7 +51,13 @@ from rclpy.time import Time
 from sensor_msgs.msg import JointState
 
 from .alignment import BACKWARD_JUMP
-from .config_keys import ESTIMATOR_KEYS, RIG_KEY_DESCRIPTIONS, ConfigKey, check_value
+from .config_keys import (
+    ESTIMATOR_KEYS,
+    RIG_KEY_DESCRIPTIONS,
+    ConfigKey,
+    check_value,
+    invalid_values,
+)
 from .estimator import AdhesionEstimate, AdhesionEstimator, EstimatorConfig, Output
 from .rig import DEFAULT_NODE_NAME, RigParameters
 from .ros_messages import (
@@ -201,16 +207,13 @@ class AdhesionEstimatorNode(Node):
                 description="prior centre of a law parameter (written by analyze)",
                 read_only=True))
             values[name] = self.get_parameter(name).value
-        missing, invalid = [], []
+        missing = []
         for key in (*RIG_KEY_DESCRIPTIONS, *ESTIMATOR_KEYS):
             try:
                 values[key.name] = self.get_parameter(key.name).value
             except ParameterUninitializedException:
                 missing.append(key.name)
-                continue
-            if (reason := check_value(key, values[key.name])) is not None:
-                invalid.append(reason)  # ranges rclpy cannot hold (one-sided ones)
-        if invalid:
+        if invalid := invalid_values(values):  # ranges rclpy cannot hold (one-sided ones)
             raise NodeConfigurationError("; ".join(invalid))
         if missing:
             raise NodeConfigurationError(

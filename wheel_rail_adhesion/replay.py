@@ -29,9 +29,9 @@ from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from .config_keys import ESTIMATOR_KEYS, check_value
+from .config_keys import ESTIMATOR_KEYS, invalid_values
 from .estimates import AdhesionEstimate
 from .replay_writer import BAG_NAME, CSV_NAME, BackgroundWriter, WriterError
 from .replay_writer import CSV_COLUMNS as CSV_COLUMNS  # the columns of estimates.csv
@@ -124,25 +124,30 @@ def load_configuration(
     bag: Path, params: Path | None, law: str | None
 ) -> tuple[RigParameters, EstimatorConfig]:
     """The rig and the estimator configuration of a replay, as the node would make them
-    from the same params file: every estimator key at its config_keys default (the node
-    declares them so) unless the file sets it.
+    from the same params file (:func:`configuration_values`)."""
+    from .estimator import EstimatorConfig
+    from .rig import RigParameters
+
+    values = configuration_values(bag, params, law)
+    try:
+        return RigParameters.from_params(values), EstimatorConfig.from_params(values)
+    except ValueError as err:
+        raise ValueError(f"{_params_file(bag, params)}: {err}") from None
+
+
+def configuration_values(bag: Path, params: Path | None, law: str | None) -> dict[str, Any]:
+    """The parameter values the node would run with for recording ``bag``: every estimator
+    key at its config_keys default (the node declares them so) unless the file sets it,
+    range-checked as the node checks them (ValueError naming every bad key).
 
     ``params`` None means the recording's own ``rig.yaml`` (beside ``metadata.yaml``); a
     ``params`` file without any rig key (an estimator-only file such as tune's
     ``tuned.yaml``) takes the rig keys from that ``rig.yaml``, as the node would from a
     second ``--params-file``; ``law`` overrides ``friction_law`` (a registry name or 'auto').
     """
-    from .estimator import EstimatorConfig
     from .recording import RIG_FILE_NAME
-    from .rig import RigParameters
 
-    if params is None:
-        params = bag / RIG_FILE_NAME
-        if not params.is_file():
-            raise ReplayError(
-                f"{bag}: no {RIG_FILE_NAME} beside metadata.yaml; "
-                "pass the rig's parameter sheet with --params <rig.yaml>"
-            )
+    params = _params_file(bag, params)
     given = load_params_file(params)
     sheet = bag / RIG_FILE_NAME
     if not any(key in given for key in RIG_KEYS) and sheet.is_file():
@@ -151,15 +156,24 @@ def load_configuration(
     values = {k.name: k.default for k in ESTIMATOR_KEYS} | given
     if law is not None:
         values["friction_law"] = law
-    for key in ESTIMATOR_KEYS:
-        if key.name in values and (reason := check_value(key, values[key.name])):
-            raise ValueError(f"{params}: {reason}")
-    try:
-        rig = RigParameters.from_params(values)
-        config = EstimatorConfig.from_params(values)
-    except ValueError as err:
-        raise ValueError(f"{params}: {err}") from None
-    return rig, config
+    if invalid := invalid_values(values):
+        raise ValueError(f"{params}: {'; '.join(invalid)}")
+    return values
+
+
+def _params_file(bag: Path, params: Path | None) -> Path:
+    """``params``, or the recording's rig sheet (ReplayError when it has none)."""
+    from .recording import RIG_FILE_NAME
+
+    if params is not None:
+        return params
+    sheet = bag / RIG_FILE_NAME
+    if not sheet.is_file():
+        raise ReplayError(
+            f"{bag}: no {RIG_FILE_NAME} beside metadata.yaml; "
+            "pass the rig's parameter sheet with --params <rig.yaml>"
+        )
+    return sheet
 
 
 # --- outputs ---------------------------------------------------------------------------

@@ -10,8 +10,9 @@ keys that may share the file are left to the estimator configuration.
 from __future__ import annotations
 
 import math
+import numbers
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -183,6 +184,44 @@ def load_params_file(path: str | Path, *, node_name: str = DEFAULT_NODE_NAME) ->
             )
         params.update(_flatten(body, where=f"{path}: {name}.ros__parameters"))
     return params
+
+
+def params_file_text(
+    values: Mapping[str, Any],
+    *,
+    comments: Sequence[str] = (),
+    node_name: str = DEFAULT_NODE_NAME,
+) -> str:
+    """A ROS 2 params file ``<node_name>: ros__parameters:`` holding ``values``, after
+    ``comments`` as ``#`` lines: what rig sheets, analyze's model.yaml and tune's
+    tuned.yaml are, and what :func:`load_params_file` and ``--params-file`` read back."""
+    body = {key: _plain(value) for key, value in values.items()}
+    header = "".join(f"# {line}".rstrip() + "\n" for line in comments)
+    document = {node_name: {"ros__parameters": body}}
+    return header + yaml.dump(document, Dumper=_ParamsDumper, sort_keys=False)
+
+
+class _ParamsDumper(yaml.SafeDumper):
+    """Block mappings, one parameter a line; lists on their line (``axles: [a, b]``)."""
+
+
+_ParamsDumper.add_representer(
+    list, lambda dumper, data: dumper.represent_sequence(
+        "tag:yaml.org,2002:seq", data, flow_style=True)
+)
+
+
+def _plain(value: Any) -> Any:
+    """A parameter value as a YAML scalar or list (numpy numbers, tuples)."""
+    if isinstance(value, bool | str) or value is None:
+        return value
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    raise TypeError(f"cannot write parameter value {value!r} to a params file")
 
 
 def _flatten(mapping: Mapping[Any, Any], *, where: str, prefix: str = "") -> dict[str, Any]:

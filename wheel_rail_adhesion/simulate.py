@@ -37,7 +37,7 @@ from .recording import (
     twist_stamped_message,
     write_bag,
 )
-from .rig import DEFAULT_NODE_NAME, RigParameters
+from .rig import RigParameters, params_file_text
 from .rig_simulator import TRUTH_COLUMNS, SimulationResult, simulate
 from .samples import BRAKE_TORQUE, CHANNELS, VEHICLE_SPEED, WHEEL_SPEED
 from .scenarios import SCENARIOS, apply_overrides, get_scenario
@@ -113,17 +113,9 @@ def _message(channel: str, stamp_ns: int, value: float, axle: str, store: Any) -
 def write_rig_sheet(path: Path, rig: RigParameters) -> None:
     """``rig`` as a ROS 2 params file: ``adhesion_estimator: ros__parameters:`` with the rig
     keys of bag-format.md, nothing else."""
-    lines = ["# roller-rig parameter sheet for this recording", f"{DEFAULT_NODE_NAME}:",
-             "  ros__parameters:"]
-    for key, value in rig.to_params().items():
-        if isinstance(value, list):
-            text = yaml.safe_dump(value, default_flow_style=True).strip()
-        elif isinstance(value, float):
-            text = repr(value)
-        else:
-            text = str(value)
-        lines.append(f"    {key}: {text}")
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    text = params_file_text(rig.to_params(),
+                            comments=["roller-rig parameter sheet for this recording"])
+    path.write_text(text, encoding="utf-8")
 
 
 def write_truth(path: Path, truth: Mapping[str, np.ndarray]) -> None:

@@ -429,35 +429,32 @@ def _carried_keys(params: Path | None) -> dict[str, Any]:
 
 def _tuned_yaml(report: dict[str, Any], carried: Mapping[str, Any]) -> str:
     """tuned.yaml: a comment header saying what it was tuned on, then the params."""
-    import yaml
-
-    from .rig import DEFAULT_NODE_NAME
+    from .rig import params_file_text
 
     values = {"friction_law": report["friction_law"]}
     values |= {k: v for k, v in carried.items() if k != "friction_law"} | report["after"]
     recordings = report["tuned_on"]["recordings"]
     lines = [
-        "# Estimator settings written by `wheel-rail-adhesion tune`: filter noise levels tuned",
-        f"# for friction_law {report['friction_law']} by the truth-free score (mean negative "
+        "Estimator settings written by `wheel-rail-adhesion tune`: filter noise levels tuned",
+        f"for friction_law {report['friction_law']} by the truth-free score (mean negative "
         "log-likelihood",
-        f"# of the one-step-ahead innovations, NIS capped at {NIS_CAP:g}; lower is better).",
-        "# tuned on: " + ", ".join(f"{r['name']} (sha256 {r['sha256'][:12]})"
+        f"of the one-step-ahead innovations, NIS capped at {NIS_CAP:g}; lower is better).",
+        "tuned on: " + ", ".join(f"{r['name']} (sha256 {r['sha256'][:12]})"
                                    for r in recordings),
-        f"# search: {', '.join(d['key'] for d in report['search_space'])}; "
+        f"search: {', '.join(d['key'] for d in report['search_space'])}; "
         f"{report['candidates_per_round']} candidates x {report['rounds'] + 1} rounds, "
         f"seed {report['seed']}, {len(report['trials'])} trials",
     ]
     for name, label in (("tuned_on", "tuned on"), ("held_out", "held out")):
         if (pool := report[name]["pooled"]) is not None:
-            lines.append(f"# score {label}: {pool['before']['score']:.4f} before -> "
+            lines.append(f"score {label}: {pool['before']['score']:.4f} before -> "
                          f"{pool['after']['score']:.4f} after")
     lines += [
-        "# No rig keys: use it with the rig sheet of the recording or rig, e.g.",
-        "#   wheel-rail-adhesion replay BAG --params tuned.yaml   (rig keys from BAG/rig.yaml)",
-        "#   adhesion_estimator --ros-args --params-file rig.yaml --params-file tuned.yaml",
+        "No rig keys: use it with the rig sheet of the recording or rig, e.g.",
+        "  wheel-rail-adhesion replay BAG --params tuned.yaml   (rig keys from BAG/rig.yaml)",
+        "  adhesion_estimator --ros-args --params-file rig.yaml --params-file tuned.yaml",
     ]
-    body = yaml.safe_dump({DEFAULT_NODE_NAME: {"ros__parameters": values}}, sort_keys=False)
-    return "\n".join(lines) + "\n" + body
+    return params_file_text(values, comments=lines)
 
 
 def _json_safe(value: Any) -> Any:
