@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -65,3 +66,22 @@ def test_every_effect_parameter_is_a_params_key() -> None:
     assert names <= EFFECT_KEYS
     assert set(EFFECTS) == {"thermal", "cleaning", "creepage_offset", "sensor_delay",
                             "speed_dependence"}
+
+
+def test_online_speed_dependence_needs_its_reference_speed() -> None:
+    from wheel_rail_adhesion.estimator import EstimatorConfig
+
+    with pytest.raises(ValueError, match="needs friction_reference_speed"):
+        EstimatorConfig(effect="speed_dependence",
+                        effect_parameters={"friction_speed_coefficient": 0.01})
+    effect = EFFECTS["speed_dependence"]
+    p = PARAMS["speed_dependence"]
+    _, _, at_reference = effect.step(p, 0.0, 0.01, power=0.0, speed=30.0)
+    _, _, faster = effect.step(p, 0.0, 0.01, power=0.0, speed=40.0)
+    assert at_reference == 1.0 and faster == pytest.approx(math.exp(-0.1))
+
+
+def test_only_the_sensor_delay_leaves_the_prediction_alone() -> None:
+    assert {n for n, e in EFFECTS.items() if not e.changes_prediction} == {"sensor_delay"}
+    assert EFFECTS["speed_dependence"].keys == ("friction_speed_coefficient",
+                                                "friction_reference_speed")

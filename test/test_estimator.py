@@ -119,3 +119,27 @@ def test_the_key_table_defaults_are_the_configuration_defaults() -> None:
     table = {key.name: key.default for key in ESTIMATOR_KEYS}
     assert EstimatorConfig.from_params(table) == EstimatorConfig()
     assert EstimatorConfig.from_params(EstimatorConfig().to_params()) == EstimatorConfig()
+
+
+def test_measurements_are_what_the_filters_get_also_across_a_restarted_clock() -> None:
+    from conftest import rig_of
+
+    from wheel_rail_adhesion.estimator import AdhesionEstimator
+
+    name = "rig_dry_to_wet_160kmh"
+    samples = recording_samples(name)[:3000]  # ~5 s
+    looped = samples + samples  # a looping bag: the stamps jump back and repeat
+    outputs, estimator = run_estimator(name, looped)
+    assert estimator.counters["time_jumps"] == 1
+    fed = [(e.stamp, e.creepage, e.adhesion) for e in estimates(outputs)]
+    measured = AdhesionEstimator(rig_of(name)).measurements(looped, "wheelset_1")
+    assert [(m.stamp, m.creepage, m.adhesion) for m in measured] == fed
+    half = len(fed) // 2
+    assert [s for s, *_ in fed[half:]] == [s for s, *_ in fed[:half]]
+    # the restart forgot everything: the same again once the wheel-acceleration window
+    # holds no sample refused while the restart was being confirmed
+    window = 2
+    assert estimator.counters["stale_stamp"] == 2
+    assert fed[half + window:] == fed[window:half] and fed[half] != fed[0]
+    with pytest.raises(ValueError, match="unknown axle 'wheelset_9'"):
+        next(AdhesionEstimator(rig_of(name)).measurements(samples, "wheelset_9"))

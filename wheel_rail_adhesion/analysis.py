@@ -17,7 +17,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,10 +25,9 @@ from scipy.optimize import least_squares
 
 from .creep_curve import CreepCurve
 from .effects import EFFECTS, Drivers, Effect, SensorDelay
-from .estimator import EstimatorConfig, make_aligner, make_contact, make_measurement_builder
-from .measurement import AdhesionMeasurement
+from .estimator import NO_EFFECT, AdhesionEstimator, EstimatorConfig, make_contact
 from .rig import RigParameters
-from .samples import WHEEL_SPEED, Sample
+from .samples import Sample
 
 Array = NDArray[np.float64]
 
@@ -78,20 +77,12 @@ def measure(
     """
     config = config or EstimatorConfig()
     axle = axle or rig.axles[0]
-    if axle not in rig.axles:
-        raise ValueError(f"unknown axle {axle!r}; the rig has {', '.join(rig.axles)}")
-    aligner = make_aligner(rig, config)
-    builder = make_measurement_builder(axle, rig, config)
-    pairs: list[AdhesionMeasurement] = []
-    for sample in samples:
-        if sample.channel == WHEEL_SPEED and wheel_speed_delay:
-            sample = Sample(sample.stamp - wheel_speed_delay, sample.channel, sample.axle,
-                            sample.value)
-        for aligned in aligner.add(sample).aligned:
-            if aligned.axle == axle:
-                m = builder.add(aligned)
-                if isinstance(m, AdhesionMeasurement) and abs(m.creepage) >= MIN_CREEPAGE:
-                    pairs.append(m)
+    # the plain measurement, or shifted by the candidate delay: effects fitted earlier
+    # (a model.yaml as --params) must not bias what the analyser fits anew
+    delay = {"wheel_speed_delay": wheel_speed_delay} if wheel_speed_delay else {}
+    estimator = AdhesionEstimator(rig, replace(
+        config, effect=SensorDelay.name if delay else NO_EFFECT, effect_parameters=delay))
+    pairs = [m for m in estimator.measurements(samples, axle) if abs(m.creepage) >= MIN_CREEPAGE]
     if len(pairs) < 4 * CV_FOLDS:
         raise ValueError(f"axle {axle}: only {len(pairs)} measurements with creepage; "
                          "the recording has no braking or traction to analyse")
@@ -119,7 +110,7 @@ class CreepModel:
     def __init__(self, curve: CreepCurve, effect: Effect | None = None) -> None:
         self.curve = curve
         self.effect = effect
-        self.effect_parameters = () if effect is None or isinstance(effect, SensorDelay) \
+        self.effect_parameters = () if effect is None or not effect.changes_prediction \
             else effect.parameters
 
     @property
@@ -285,7 +276,7 @@ def analyze_samples(
         raise ValueError(f"unknown effect(s) {unknown}; known: {', '.join(EFFECTS)}")
     scores: dict[str, CandidateScore] = {}
     for name in names:
-        if name == "sensor_delay":
+        if name == SensorDelay.name:  # an effect on the measurement: re-measure
             scores[name] = score_sensor_delay(curve, samples, rig, config, axle)
         else:
             scores[name] = score_candidate(curve, series, EFFECTS[name], name)

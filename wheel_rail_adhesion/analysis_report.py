@@ -158,12 +158,12 @@ def _plot(out_dir: Path, analysis: Analysis, series: MeasuredSeries, before: np.
     for ax, name in zip(axes[:, 0], names, strict=True):
         score = analysis.candidates[name]
         s = score.series or series
-        driver = EFFECTS[name].driver_signal(s.drivers()) if name != "sensor_delay" else s.t
+        driver = EFFECTS[name].driver_signal(s.drivers())
         base = analysis.base_prediction(s)
         ax.plot(driver, s.adhesion - base, ".", ms=2, label="base model")
         assert score.fit is not None
         ax.plot(driver, s.adhesion - score.fit.prediction, ".", ms=2, label=f"with {name}")
-        ax.set_xlabel(EFFECTS[name].driver if name != "sensor_delay" else "time [s]")
+        ax.set_xlabel(EFFECTS[name].driver)
         ax.set_ylabel("residual [-]")
         ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()

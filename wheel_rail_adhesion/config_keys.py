@@ -70,10 +70,8 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
         ConfigKey(p.name, p.default, p.unit, f"{effect.name}: {p.description}",
                   p.lower, p.upper)
         for effect in EFFECTS.values()
-        for p in effect.parameters
+        for p in (*effect.parameters, *effect.fixed)
     ),
-    ConfigKey("friction_reference_speed", 30.0, "m/s",
-              "speed_dependence: speed V_ref where the friction scale is 1", 0.0, 200.0),
 )
 """The estimator keys; ``runtime`` ones are tuning parameters the node lets you set live."""
 

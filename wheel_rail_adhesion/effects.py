@@ -62,8 +62,20 @@ class Effect:
 
     name: ClassVar[str] = ""
     parameters: ClassVar[tuple[Parameter, ...]] = ()
+    """The parameters the analyser fits."""
+    fixed: ClassVar[tuple[Parameter, ...]] = ()
+    """Parameters the analyser sets from the recording instead of fitting them, which the
+    online step needs as well (they are params-file keys like the fitted ones)."""
+    changes_prediction: ClassVar[bool] = True
+    """False for an effect on the measurement itself (applied before alignment), which
+    leaves the creep-curve prediction alone."""
     driver: ClassVar[str] = ""
     """What drives the effect, for the residual plots."""
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """Params-file keys of the effect: fitted, then fixed parameters."""
+        return tuple(p.name for p in (*self.parameters, *self.fixed))
 
     def series(self, p: Mapping[str, float], d: Drivers) -> tuple[Array, Array]:
         """Creepage shift Δs [-] and friction scale m [-] at each time of ``d``."""
@@ -122,8 +134,13 @@ class SpeedDependence(Effect):
         Parameter("friction_speed_coefficient", "s/m", 0.0, -0.2, 0.2, "c: dln(f)/dV"),
     )
     reference_speed_key = "friction_reference_speed"
+    fixed = (
+        Parameter(reference_speed_key, "m/s", 30.0, 0.0, 200.0,
+                  "speed V_ref where the friction scale is 1"),
+    )
 
     def series(self, p: Mapping[str, float], d: Drivers) -> tuple[Array, Array]:
+        """While fitting, V_ref is the recording's mean speed (analyze writes it so)."""
         v_ref = p.get(self.reference_speed_key, float(np.mean(d.vehicle_speed)))
         scale = np.exp(-p["friction_speed_coefficient"] * (d.vehicle_speed - v_ref))
         return np.zeros(len(d.t)), scale
@@ -134,7 +151,7 @@ class SpeedDependence(Effect):
     def step(
         self, p: Mapping[str, float], state: float, dt: float, *, power: float, speed: float
     ) -> tuple[float, float, float]:
-        v_ref = p.get(self.reference_speed_key, speed)
+        v_ref = p[self.reference_speed_key]
         return state, 0.0, math.exp(-p["friction_speed_coefficient"] * (speed - v_ref))
 
 
@@ -248,7 +265,8 @@ class SensorDelay(Effect):
     to the samples before alignment (key ``wheel_speed_delay``), not to the prediction."""
 
     name = "sensor_delay"
-    driver = "time shift [s]"
+    changes_prediction = False
+    driver = "time [s]"
     parameters = (Parameter("wheel_speed_delay", "s", 0.0, -0.1, 0.1, "lag of wheel speed"),)
 
 
@@ -257,9 +275,7 @@ EFFECTS: dict[str, Effect] = {
 }
 """The candidate effects by name; add a new one here and in its test."""
 
-EFFECT_KEYS: frozenset[str] = frozenset(
-    p.name for e in EFFECTS.values() for p in e.parameters
-) | {SpeedDependence.reference_speed_key}
+EFFECT_KEYS: frozenset[str] = frozenset(key for e in EFFECTS.values() for key in e.keys)
 """Params-file keys that carry effect parameters."""
 
 

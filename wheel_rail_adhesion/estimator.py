@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
@@ -88,11 +88,11 @@ class EstimatorConfig:
             known = ", ".join([NO_EFFECT, *EFFECTS])
             raise ValueError(f"unknown effect {self.effect!r}; known: {known}")
         if self.effect != NO_EFFECT:
-            missing = [p.name for p in EFFECTS[self.effect].parameters
-                       if p.name not in self.effect_parameters]
+            effect = EFFECTS[self.effect]
+            missing = [k for k in effect.keys if k not in self.effect_parameters]
             if missing:
                 raise ValueError(f"effect {self.effect} needs {', '.join(missing)}")
-            for p in EFFECTS[self.effect].parameters:
+            for p in (*effect.parameters, *effect.fixed):
                 p.check(self.effect_parameters[p.name])
 
     @property
@@ -176,10 +176,7 @@ _NESTED = frozenset({"noise", "filter", "effect_parameters", "law_prior"})
 def _effect_keys(effect: str) -> set[str]:
     """Params keys of one effect (the node declares every effect's keys; only the active
     effect's belong to the configuration)."""
-    keys = {p.name for p in EFFECTS[effect].parameters}
-    if effect == "speed_dependence":
-        keys.add("friction_reference_speed")
-    return keys
+    return set(EFFECTS[effect].keys)
 
 
 def make_aligner(rig: RigParameters, config: EstimatorConfig) -> InputAligner:
@@ -232,7 +229,7 @@ class _Axle:
         self.innovations: list[Innovation] | None = None
         self.normal_load = rig.normal_load
         effect = EFFECTS.get(config.effect)
-        self.effect = None if effect is None or effect.name == "sensor_delay" else effect
+        self.effect = effect if effect is not None and effect.changes_prediction else None
         self.effect_parameters = dict(config.effect_parameters)
         self._forget_peaks()
         self._reset_effect()
@@ -365,6 +362,24 @@ class AdhesionEstimator:
 
     def add(self, sample: Sample) -> list[Output]:
         """Take one sample; return the estimates and statuses it completes."""
+        return self._process(self._align(sample))
+
+    def flush(self) -> list[Output]:
+        """Process what the aligner still holds (end of a recording)."""
+        return self._process(self.aligner.flush())
+
+    def measurements(self, samples: Iterable[Sample], axle: str) -> Iterator[AdhesionMeasurement]:
+        """The measurements of ``axle`` that :meth:`add` and :meth:`flush` would hand its
+        filters over ``samples``: the estimator's own path up to the filters (sensor delay,
+        alignment, restarts, spike rejection), for the offline analyser."""
+        if axle not in self.axles:
+            raise ValueError(f"unknown axle {axle!r}; the rig has {', '.join(self.axles)}")
+        for sample in samples:
+            yield from self._measurements_of(axle, self._align(sample))
+        yield from self._measurements_of(axle, self.aligner.flush())
+
+    def _align(self, sample: Sample) -> Sequence[AlignedSample]:
+        """The aligned samples ``sample`` completes; a refused one is counted instead."""
         delay = self._wheel_speed_delay
         if delay and sample.channel == WHEEL_SPEED:  # the stamp describes stamp - delay
             sample = replace(sample, stamp=sample.stamp - delay)
@@ -376,12 +391,8 @@ class AdhesionEstimator:
         if result.rejected is not None:
             self.counters[result.rejected] += 1
             self.last_rejection = f"{result.rejected}: {sample.channel} {sample.axle or ''}"
-            return []
-        return self._process(result.aligned)
-
-    def flush(self) -> list[Output]:
-        """Process what the aligner still holds (end of a recording)."""
-        return self._process(self.aligner.flush())
+            return ()
+        return result.aligned
 
     def stale_axles(self) -> list[AxleStatus]:
         """Axles whose wheel speed has stopped while other data go on (data clock)."""
@@ -393,18 +404,30 @@ class AdhesionEstimator:
                 out.append(AxleStatus(clock, name, "stale", (WHEEL_SPEED,)))
         return out
 
-    def _process(self, aligned: list[AlignedSample]) -> list[Output]:
+    def _process(self, aligned: Sequence[AlignedSample]) -> list[Output]:
         out: list[Output] = []
         for a in aligned:
-            axle = self.axles[a.axle]
-            spikes = axle.builder.rejected_spikes
-            m = axle.builder.add(a)
-            if axle.builder.rejected_spikes > spikes:
-                self.counters["spike"] += 1
+            m = self._measure(a)
             if isinstance(m, AdhesionMeasurement):
-                out.append(axle.estimate(m))
+                out.append(self.axles[a.axle].estimate(m))
                 self.counters["estimates"] += 1
             elif isinstance(m, MeasurementStatus):
                 out.append(m)
                 self.counters[m.reason] += 1
         return out
+
+    def _measurements_of(
+        self, axle: str, aligned: Sequence[AlignedSample]
+    ) -> Iterator[AdhesionMeasurement]:
+        for a in aligned:
+            if a.axle == axle and isinstance(m := self._measure(a), AdhesionMeasurement):
+                yield m
+
+    def _measure(self, a: AlignedSample) -> AdhesionMeasurement | MeasurementStatus | None:
+        """The axle's measurement builder on one aligned sample, its spikes counted."""
+        builder = self.axles[a.axle].builder
+        spikes = builder.rejected_spikes
+        m = builder.add(a)
+        if builder.rejected_spikes > spikes:
+            self.counters["spike"] += 1
+        return m
