@@ -104,7 +104,12 @@ def test_gimenez_is_linear_coulomb_with_a_fs_b_slope_c_fd() -> None:
     assert (lin.a, lin.b, lin.c) == pytest.approx((0.35, (0.35 - 0.2) / 7.5, 0.2))
     w = np.linspace(0.0, 20.0, 81)
     assert g.value(w) == pytest.approx(lin.value(w), abs=1e-15)
+    kink = np.array([7.5 - 1e-9, 7.5 + 1e-9])  # also the same slope on both sides of v_c
+    assert g.derivative(kink) == pytest.approx(lin.derivative(kink), abs=1e-15)
+    assert g.derivative(kink)[0] == pytest.approx(-0.02) and g.derivative(kink)[1] == 0.0
     assert lin.characteristic_speed == pytest.approx(7.5)
+    flat = Gimenez(f_s=0.3, f_d=0.3, v_c=1e-3)  # no fall at all: Coulomb
+    assert flat.value(w) == pytest.approx(np.full_like(w, 0.3), abs=1e-15)
 
 
 def test_rational_static_value_asymptote_and_slope() -> None:

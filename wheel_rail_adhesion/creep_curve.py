@@ -64,8 +64,8 @@ class CreepCurve:
 
     @property
     def stiffness_ratio(self) -> float:
-        """pi*G*a*b*c11/(4*Q) [-] of the contact: eps = stiffness_ratio*|s|/f (Polach 2005,
-        eq. 12)."""
+        """pi*G*a*b*c11/(4*Q) [-] of the contact: eps = stiffness_ratio*|s|/f (Polach 2005;
+        the review, eqs. 14-15)."""
         return self._stiffness
 
     @property
@@ -106,7 +106,7 @@ class CreepCurve:
         (rows (k, 1, dim) against a creepage grid (m,) give (k, m)). ``friction_scale``
         multiplies the law's friction (an effect's m, :mod:`wheel_rail_adhesion.effects`).
 
-        Polach 2005, eqs. 12 and 14, with f taken at the sliding speed w = |s|*V.
+        Polach 2005 (the review, eqs. 14-15), with f taken at the sliding speed w = |s|*V.
         """
         s = np.asarray(creepage, dtype=float)
         return np.sign(s) * self.adhesion_magnitude(u, np.abs(s), vehicle_speed, friction_scale)

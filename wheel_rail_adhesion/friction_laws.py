@@ -195,10 +195,20 @@ class LinearCoulomb(FrictionLaw):
         return np.asarray((self.a - self.c) / self.b, dtype=float)
 
     def _value(self, w: Array, vehicle_speed: Any) -> Array:
-        return np.maximum(self.a - self.b * w, self.c)
+        return _falling_line_value(w, self.a, self.b, self.c)
 
     def _derivative(self, w: Array, vehicle_speed: Any) -> Array:
-        return np.where(self.a - self.b * w > self.c, -self.b, 0.0)
+        return _falling_line_derivative(w, self.a, self.b, self.c)
+
+
+def _falling_line_value(w: Array, start: Any, slope: Any, floor: Any) -> Array:
+    """max(start - slope*w, floor): a line falling from f(0) = start onto a Coulomb floor."""
+    return np.maximum(start - slope * w, floor)
+
+
+def _falling_line_derivative(w: Array, start: Any, slope: Any, floor: Any) -> Array:
+    """-slope on the line, 0 on the floor (the floor's side at the kink itself)."""
+    return np.where(start - slope * w > floor, -slope, 0.0)
 
 
 @register
@@ -223,11 +233,10 @@ class Gimenez(FrictionLaw):
         return LinearCoulomb(a=self.f_s, b=(self.f_s - self.f_d) / self.v_c, c=self.f_d)
 
     def _value(self, w: Array, vehicle_speed: Any) -> Array:
-        slope = (self.f_s - self.f_d) / self.v_c
-        return np.where(w <= self.v_c, self.f_s - slope * w, self.f_d)
+        return _falling_line_value(w, self.f_s, (self.f_s - self.f_d) / self.v_c, self.f_d)
 
     def _derivative(self, w: Array, vehicle_speed: Any) -> Array:
-        return np.where(w <= self.v_c, -(self.f_s - self.f_d) / self.v_c, 0.0)
+        return _falling_line_derivative(w, self.f_s, (self.f_s - self.f_d) / self.v_c, self.f_d)
 
 
 @register
@@ -367,7 +376,7 @@ class Exponential(FrictionLaw):
 @dataclass(frozen=True)
 class PolachExponential(FrictionLaw):
     """Polach's exponential law: f = mu0*((1 - A)*exp(-B*w) + A), A = mu_inf/mu0
-    (Polach 2005, eq. 14). The usual parameterisation of the exponential family."""
+    (Polach 2005). The usual parameterisation of the exponential family."""
 
     name: ClassVar[str] = "polach_exponential"
     mu0: float = parameter(0.3, "-", 0.0, 1.5, "static friction coefficient")

@@ -1,7 +1,7 @@
 """Polach's creep-force model for the longitudinal adhesion coefficient.
 
 mu = (2 f / pi) * ( k_A*eps / (1 + (k_A*eps)^2) + arctan(k_S*eps) ),
-eps = pi * G * a * b * c11 * s / (4 * Q * f)                 (Polach 2005, eqs. 3, 12, 14)
+eps = pi * G * a * b * c11 * s / (4 * Q * f)      (Polach 2005; the 2023 review, eqs. 14-15)
 
 with f the friction coefficient at the sliding speed w = s * V, k_A and k_S the reduction
 factors of the adhesion and slip areas (0 < k_S <= k_A <= 1 in Polach 2005; k_A = k_S = 1
@@ -57,7 +57,7 @@ polach_adhesion = vectorize(
 polach_adhesion.__doc__ = """polach_adhesion(creepage_abs, friction, stiffness_ratio, k_A, k_S)
 
 mu [-] for |s| >= 0, friction f at the sliding speed, eps = stiffness_ratio*|s|/f
-(Polach 2005, eqs. 12 and 14). The bare equation, for callers that cache the ratio: a
+(Polach 2005; the review, eqs. 14-15). The bare equation, for callers that cache the ratio: a
 numpy ufunc (compiled by numba), so every argument broadcasts and one pass over the
 arrays does the whole formula."""
 
@@ -78,7 +78,8 @@ class PolachModel:
 
     @property
     def stiffness_ratio(self) -> float:
-        """pi*G*a*b*c11/(4*Q) [-]: eps = stiffness_ratio * s / f (Polach 2005, eq. 12)."""
+        """pi*G*a*b*c11/(4*Q) [-]: eps = stiffness_ratio * s / f (Polach 2005;
+        the review, eqs. 14-15)."""
         c = self.contact
         return np.pi * c.creep_stiffness / (4.0 * c.normal_load)
 

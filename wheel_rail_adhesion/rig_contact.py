@@ -12,7 +12,7 @@ with w = |s|*V, theta(T) the temperature factor of the ``thermal`` effect and ph
 speed factor of the ``speed_dependence`` effect (:mod:`wheel_rail_adhesion.rig_effects`;
 each is 1 when off). The mix of the two characteristics by the layer is the transition
 between a contaminated and a cleaned characteristic of Voltr & Lata (2015). Lowering f lowers
-Polach's slip-area traction only, the initial slope stays Kalker's (Polach 2005, eq. 14).
+Polach's slip-area traction only, the initial slope stays Kalker's (Polach 2005).
 
 The published parameter sets of Polach (2005) serve as the default conditions:
 dry k_A = 1, k_S = 0.4, mu0 = 0.55, A = 0.4, B = 0.6 s/m; wet k_A = 0.3, k_S = 0.1,
