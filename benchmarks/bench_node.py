@@ -11,6 +11,10 @@ message, and the publishing of every estimate it completes on ``adhesion_limit``
 time from the callback receiving the input that completes an estimate to that estimate
 being handed to DDS; transport and executor queueing are not included.
 
+Before the node runs, a busy loop measures the machine's own stalls (gaps longer than 4 ms
+with nothing else running, i.e. the virtual machine taking the CPU away): on a machine that
+has them, the few callbacks they fall into set the p99.
+
 Replay throughput (target >= 100x real time, single law): ``replay()`` of
 bags/rig_dry_120kmh, median of 5 after a warm-up, as data time over wall time of the
 estimator loop until the CSV and the output bag are closed (the writer process has written
@@ -148,6 +152,25 @@ def node_latency(seconds: float) -> tuple[np.ndarray, int]:
     return np.asarray(times), estimates
 
 
+# --- the machine's own stalls ------------------------------------------------------------
+
+STALL = 4e-3  # [s]
+
+
+def machine_stalls(seconds: float) -> np.ndarray:
+    """Gaps [s] longer than STALL in a busy loop of ``seconds`` with nothing else running:
+    the time the virtual machine takes the CPU away. A callback the stall falls into is
+    late by it, whatever the node does; a few such callbacks decide the p99 of a run."""
+    gaps = []
+    clock = time.perf_counter
+    last = start = clock()
+    while (now := clock()) - start < seconds:
+        if now - last > STALL:
+            gaps.append(now - last)
+        last = now
+    return np.asarray(gaps)
+
+
 # --- replay throughput -------------------------------------------------------------------
 
 
@@ -213,6 +236,7 @@ def main() -> int:
     # the node first (the replays' file writes keep the kernel busy for a while after),
     # the replays in a fresh interpreter (the node's DDS threads can outlive rclpy's
     # shutdown)
+    stalls = machine_stalls(args.seconds)
     times, estimates = node_latency(args.seconds)
     r = json.loads(subprocess.run(
         [sys.executable, __file__, "--replay-part"], check=True, capture_output=True,
@@ -227,7 +251,12 @@ def main() -> int:
         ("node: latency p50 [ms]", f"{p50 * ms:.2f}", "", None),
         ("node: latency p99 [ms]", f"{p99 * ms:.2f}", f"<= {TARGET_P99 * ms:.0f}",
          p99 <= TARGET_P99),
-        ("node: latency max [ms]", f"{times.max() * ms:.2f}" if times.size else "-", "", None),
+        ("node: latency p95 / max [ms]",
+         f"{np.percentile(times, 95) * ms:.2f} / {times.max() * ms:.2f}" if times.size else "-",
+         "", None),
+        (f"machine: stalls > {STALL * ms:.0f} ms of a busy loop in {args.seconds:.0f} s "
+         "(count / max [ms])",
+         f"{stalls.size} / {stalls.max() * ms if stalls.size else 0.0:.1f}", "", None),
         (f"replay ({r['law']}, {r['duration']:.0f} s, median of {r['runs']}): "
          "excl. bag reading [x real time]",
          f"{r['excl']:.0f}", f">= {TARGET_REPLAY:.0f}", r["excl"] >= TARGET_REPLAY),
