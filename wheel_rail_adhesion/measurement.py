@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from .alignment import AlignedSample
 from .estimates import AxleStatus
 from .samples import WHEEL_SPEED
-from .wheelset import Wheelset
+from .wheelset import Wheelset, creepage
 
 ADHESION_CEILING = 1.0
 """Adhesion coefficient no wheel–rail contact exceeds [-]; bounds the plausible wheel
@@ -156,12 +156,12 @@ class MeasurementBuilder:
         """(s, mu) and their variances from the window statistics."""
         ws, noise = self.wheelset, self.noise
         radius = ws.wheel_radius
-        s = (speed - omega * radius) / speed
+        s = creepage(speed, omega, radius)
         # vehicle speed comes at about half the wheel-speed rate: n/2 independent readings
         var_v = noise.vehicle_speed**2 / max(n / 2.0, 1.0)
         var_omega = noise.wheel_speed**2 / n
         var_s = (radius / speed) ** 2 * var_omega + (omega * radius / speed**2) ** 2 * var_v
-        mu = (torque + ws.wheel_inertia * acceleration) / ws.torque_per_adhesion
+        mu = ws.adhesion(torque, acceleration)
         var_acc = noise.wheel_speed**2 / sxx
         var_mu = (noise.brake_torque**2 / n + ws.wheel_inertia**2 * var_acc) / (
             ws.torque_per_adhesion**2

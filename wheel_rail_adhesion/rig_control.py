@@ -26,6 +26,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .wheelset import creepage
+
 
 @dataclass(frozen=True)
 class BrakeControllerParameters:
@@ -68,7 +70,7 @@ class SlipController:
 
     def measured_creepage(self, wheel_speed: float, vehicle_speed: float) -> float:
         """s_m = (V_m - omega_m*R_declared)/V_m [-] (bag-format.md)."""
-        return (vehicle_speed - wheel_speed * self._radius) / vehicle_speed
+        return creepage(vehicle_speed, wheel_speed, self._radius)
 
     def update(
         self, *, wheel_speed: float, vehicle_speed: float, target: float, engaged: bool

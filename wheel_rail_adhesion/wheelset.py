@@ -16,11 +16,14 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+Number = float | NDArray[np.float64]
+"""A float or a numpy array of floats (the formulas broadcast)."""
 
-def creepage(vehicle_speed: ArrayLike, wheel_speed: ArrayLike, wheel_radius: float) -> NDArray:
-    """Longitudinal creepage s [-] from V [m/s], omega [rad/s] and rolling radius R [m]."""
-    v = np.asarray(vehicle_speed, dtype=float)
-    return (v - np.asarray(wheel_speed, dtype=float) * wheel_radius) / v
+
+def creepage(vehicle_speed: Number, wheel_speed: Number, wheel_radius: float) -> Number:
+    """Longitudinal creepage s = (V - omega*R)/V [-] from V [m/s], omega [rad/s] and rolling
+    radius R [m]; floats give a float (the estimator's one measurement), arrays an array."""
+    return (vehicle_speed - wheel_speed * wheel_radius) / vehicle_speed
 
 
 @dataclass(frozen=True)
@@ -38,11 +41,10 @@ class Wheelset:
         """n*Q*R [N m]: the torque the rails transmit per unit adhesion coefficient."""
         return self.contacts_per_axle * self.normal_load * self.wheel_radius
 
-    def adhesion(self, brake_torque: ArrayLike, wheel_acceleration: ArrayLike) -> NDArray:
-        """mu = (T_b + J*domega/dt)/(n*Q*R) [-] from T_b [N m] and domega/dt [rad/s^2]."""
-        tb = np.asarray(brake_torque, dtype=float)
-        acc = np.asarray(wheel_acceleration, dtype=float)
-        return (tb + self.wheel_inertia * acc) / self.torque_per_adhesion
+    def adhesion(self, brake_torque: Number, wheel_acceleration: Number) -> Number:
+        """mu = (T_b + J*domega/dt)/(n*Q*R) [-] from T_b [N m] and domega/dt [rad/s^2];
+        floats give a float, arrays an array."""
+        return (brake_torque + self.wheel_inertia * wheel_acceleration) / self.torque_per_adhesion
 
     def wheel_acceleration(self, adhesion: ArrayLike, brake_torque: ArrayLike) -> NDArray:
         """domega/dt [rad/s^2] from mu [-] and T_b [N m]: the balance solved the other way."""
