@@ -143,3 +143,13 @@ def test_measurements_are_what_the_filters_get_also_across_a_restarted_clock() -
     assert fed[half + window:] == fed[window:half] and fed[half] != fed[0]
     with pytest.raises(ValueError, match="unknown axle 'wheelset_9'"):
         next(AdhesionEstimator(rig_of(name)).measurements(samples, "wheelset_9"))
+
+
+def test_the_water_is_reported_as_a_change_of_surface() -> None:
+    name = "rig_dry_to_wet_160kmh"
+    truth = load_truth(BAGS / name / "truth.csv")
+    water_on = truth.t[np.argmax(truth.columns["h"] > 0.5)]
+    outputs, estimator = run_estimator(name, recording_samples(name))
+    flagged = [e.stamp for e in estimates(outputs) if e.surface_change]
+    assert estimator.counters["surface_changes"] == len(flagged) >= 1
+    assert any(water_on <= t <= water_on + 0.5 for t in flagged)  # within half a second

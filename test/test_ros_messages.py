@@ -279,3 +279,25 @@ def test_input_errors_apply_to_every_axle() -> None:
     reporter = DiagnosticsReporter("n", ["a", "b"])
     msg = reporter.report(1.0, counters={}, input_errors=["no wheel_speed input for 2.0 s"])
     assert {v[0] for v in statuses(msg).values()} == {"ERROR"}
+
+
+def test_a_change_of_surface_is_in_the_estimate_and_warned_once() -> None:
+    changed = replace(ESTIMATE, surface_change=True)
+    msg = deserialize_message(serialize(estimate_message(changed)), DiagnosticArray)
+    assert estimates_from_message(msg) == [changed]
+    older = estimate_message(ESTIMATE)  # a writer from before the field: still readable
+    older.status[0].values = [kv for kv in older.status[0].values if kv.key != "surface_change"]
+    assert estimates_from_message(older) == [ESTIMATE]
+    garbled = estimate_message(ESTIMATE)
+    next(kv for kv in garbled.status[0].values if kv.key == "surface_change").value = "maybe"
+    with pytest.raises(MessageError, match="expected True or False"):
+        estimates_from_message(garbled)
+
+    reporter = DiagnosticsReporter("adhesion_estimator", ["wheelset_1", "wheelset_2"])
+    reporter.observe([changed, replace(ESTIMATE, axle="wheelset_2")])
+    got = statuses(reporter.report(1.0, counters={"surface_changes": 1}))
+    assert got["wheelset_1"][0] == "WARN" and "surface change detected (1x" in got["wheelset_1"][1]
+    assert got["wheelset_1"][2]["surface_changes"] == "1"
+    assert got["wheelset_2"][0] == "OK"
+    reporter.observe([ESTIMATE])
+    assert statuses(reporter.report(2.0, counters={}))["wheelset_1"][0] == "OK"

@@ -20,7 +20,9 @@ class AdhesionEstimate:
     creepage, adhesion: the measured s and mu [-]; vehicle_speed V [m/s];
     friction_law: the most probable law and law_probability its probability [-];
     status: "ok", "not_excited" (|s| has not yet reached half of s_opt: the limit is an
-    extrapolation) or "low_confidence" (sigma above 10 % of the limit).
+    extrapolation) or "low_confidence" (sigma above 10 % of the limit);
+    surface_change: this measurement ended a run of outliers that means a new surface (say
+    water on the rail): the filters re-opened their covariance and learn the new curve.
     """
 
     stamp: float
@@ -35,6 +37,7 @@ class AdhesionEstimate:
     friction_law: str
     law_probability: float
     status: str
+    surface_change: bool = False
 
 
 @dataclass(frozen=True, slots=True)

@@ -277,7 +277,8 @@ class _Axle:
                            s.accepted)
                 for name, s in zip(self.bank.names, steps, strict=True)
             )
-        if any(s.surface_change for s in steps):
+        surface_change = any(s.surface_change for s in steps)
+        if surface_change:
             self._forget_peaks()
         self.peak_creepage_seen = max(self.peak_creepage_seen, abs(m.creepage))
         if any(s.accepted for s in steps):  # lower bound of what the rails did transmit
@@ -295,7 +296,7 @@ class _Axle:
             m.stamp, m.axle, m.vehicle_speed, measured.creepage, m.adhesion,
             lim.adhesion_limit, lim.adhesion_limit_std,
             lim.optimal_creepage - shift, lim.optimal_creepage_std,
-            bank.friction_law, bank.law_probability, status,
+            bank.friction_law, bank.law_probability, status, surface_change,
         )
 
 
@@ -409,8 +410,11 @@ class AdhesionEstimator:
         for a in aligned:
             m = self._measure(a)
             if isinstance(m, AdhesionMeasurement):
-                out.append(self.axles[a.axle].estimate(m))
+                estimate = self.axles[a.axle].estimate(m)
+                out.append(estimate)
                 self.counters["estimates"] += 1
+                if estimate.surface_change:
+                    self.counters["surface_changes"] += 1
             elif isinstance(m, MeasurementStatus):
                 out.append(m)
                 self.counters[m.reason] += 1

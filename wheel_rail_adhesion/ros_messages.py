@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
 from builtin_interfaces.msg import Time
@@ -274,8 +274,9 @@ def estimates_from_message(msg: Any) -> list[AdhesionEstimate]:
         values = {kv.key: kv.value for kv in status.values}
         try:
             kwargs = {
-                f.name: float(values[f.name]) if f.type == "float" else values[f.name]
+                f.name: _parse(f.type, values[f.name])
                 for f in _ESTIMATE_FIELDS
+                if f.name in values or f.default is MISSING  # newer fields may be absent
             }
         except KeyError as err:
             raise MessageError(f"adhesion_estimate status {status.name!r}: no {err}") from None
@@ -287,6 +288,17 @@ def estimates_from_message(msg: Any) -> list[AdhesionEstimate]:
 
 def _format(value: object) -> str:
     return repr(value) if isinstance(value, float) else str(value)
+
+
+def _parse(kind: str, text: str) -> object:
+    """A field's value from its KeyValue text (the inverse of :func:`_format`)."""
+    if kind == "float":
+        return float(text)
+    if kind == "bool":
+        if text not in ("True", "False"):
+            raise ValueError(f"expected True or False, got {text!r}")
+        return text == "True"
+    return text
 
 
 # --- diagnostics -----------------------------------------------------------------------
@@ -317,6 +329,7 @@ def diagnostics_message(
     resets: int = 0,
     input_errors: Sequence[str] = (),
     input_warnings: Sequence[str] = (),
+    surface_changes: Mapping[str, int] | None = None,
 ) -> DiagnosticArray:
     """``/diagnostics`` at ``stamp`` [s]: one DiagnosticStatus per axle of ``latest``.
 
@@ -324,7 +337,8 @@ def diagnostics_message(
     a latest status 'stale'), for inputs rejected since the last report (``rejected``:
     reason -> count) and for ``input_errors`` (e.g. a silent topic); WARN for a latest
     estimate 'not_excited' or 'low_confidence', a latest status 'standstill' or 'gap', no
-    output yet, estimator ``resets`` since the last report and ``input_warnings``; OK
+    output yet, estimator ``resets`` since the last report, a change of surface detected
+    since the last report (``surface_changes``: axle -> count) and ``input_warnings``; OK
     otherwise. The message lists every problem, worst first; the values carry the
     cumulative ``counters`` and the latest estimate. ``last_rejection`` (the estimator's)
     and ``last_error`` (the caller's, e.g. a malformed message) describe the newest refused
@@ -350,6 +364,9 @@ def diagnostics_message(
             errors.append("; ".join([text, *lasts]))
         if resets:
             warnings.append(f"estimator reset {resets} time(s): time jumped back")
+        if changes := (surface_changes or {}).get(axle, 0):
+            warnings.append(f"surface change detected ({changes}x since last report): "
+                            "the limit is being learnt anew")
         if out is None:
             warnings.append("no estimate yet")
         elif isinstance(out, AxleStatus):
@@ -404,15 +421,18 @@ class DiagnosticsReporter:
     axles: Sequence[str]
     latest: dict[str, Output | None] = field(init=False)
     _reported: Counter[str] = field(init=False, default_factory=Counter)
+    _surface_changes: Counter[str] = field(init=False, default_factory=Counter)
 
     def __post_init__(self) -> None:
         self.latest = dict.fromkeys(self.axles)
 
     def observe(self, outputs: Iterable[Output]) -> None:
-        """Note the newest estimate or status of each axle."""
+        """Note the newest estimate or status of each axle, and changes of surface."""
         for out in outputs:
             if out.axle in self.latest:
                 self.latest[out.axle] = out
+                if isinstance(out, AdhesionEstimate) and out.surface_change:
+                    self._surface_changes[out.axle] += 1
 
     def forget(self) -> None:
         """Forget the latest outputs (after an estimator reset)."""
@@ -444,6 +464,7 @@ class DiagnosticsReporter:
             current["time_jumps"] - self._reported["time_jumps"], 0
         )
         self._reported = current
+        surface_changes, self._surface_changes = self._surface_changes, Counter()
         described = set(REJECTION_REASONS) - {"spike"}
         return diagnostics_message(
             stamp,
@@ -457,6 +478,7 @@ class DiagnosticsReporter:
             resets=resets,
             input_errors=input_errors,
             input_warnings=input_warnings,
+            surface_changes=surface_changes,
         )
 
 
