@@ -137,12 +137,20 @@ def node_latency(seconds: float) -> tuple[np.ndarray, int]:
 
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
+    stop = threading.Event()
+
+    def spin() -> None:  # as rclpy.spin, but stopped between callbacks, never inside one
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.05)
+
+    spinner = threading.Thread(target=spin, daemon=True)
     spinner.start()
     child = subprocess.run(
         [sys.executable, __file__, "--publish", str(seconds)], cwd=REPO, check=False
     )
     time.sleep(0.5)
+    stop.set()
+    spinner.join()
     executor.shutdown()
     estimates = counters["estimates"]
     node.destroy_node()
