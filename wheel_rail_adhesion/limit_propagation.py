@@ -6,6 +6,11 @@ non-linear in the parameters u: near the peak a small change of u moves s_opt a 
 and while the creepage has never come near the peak the data leave mu_max open. Each
 sigma point of N(u_mean, P) gets its own curve and its own peak; their weighted spread
 is the honest sigma of the limit — large before the peak has been approached, small after.
+
+It runs at every estimate, so the sigma points and the peak search with the moments are
+compiled (numba): :func:`sigma_points` and :func:`peak_moments`; the friction law itself
+is evaluated by numpy (:meth:`~wheel_rail_adhesion.creep_curve.CreepCurve.
+friction_and_factors`) between the two.
 """
 
 from __future__ import annotations
@@ -89,6 +94,7 @@ class LimitPropagator:
         return np.ascontiguousarray(friction, dtype=float)
 
     def _sigma_points(self, mean: Array, cov: Array) -> Array:
+        """:func:`sigma_points` of N(mean, cov) (LinAlgError: cov not positive definite)."""
         return sigma_points(
             np.ascontiguousarray(mean, dtype=float),
             np.ascontiguousarray(cov, dtype=float),
