@@ -319,7 +319,8 @@ class AdhesionEstimator:
     """Estimator for every axle of a rig (see module docstring).
 
     ``counters`` counts, per reason, the samples refused ('non_finite', 'unknown_axle',
-    'out_of_order', 'duplicate_stamp', 'spike', ...) and the outputs made.
+    'out_of_order', 'duplicate_stamp', 'spike', ...), the outputs made and the changes of
+    surface detected ('surface_changes').
     """
 
     def __init__(
