@@ -184,9 +184,10 @@ def machine_stalls(seconds: float) -> np.ndarray:
 
 def replay_throughput(runs: int = 5) -> dict[str, float]:
     """Median over ``runs`` replays after a warm-up one, each figure on its own."""
+    from wheel_rail_adhesion.configuration import load_configuration
     from wheel_rail_adhesion.estimator import AdhesionEstimator
     from wheel_rail_adhesion.recording import open_recording
-    from wheel_rail_adhesion.replay import load_configuration, replay
+    from wheel_rail_adhesion.replay import replay
 
     summaries, calls = [], []
     with tempfile.TemporaryDirectory() as tmp:

@@ -41,8 +41,8 @@ from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
+from wheel_rail_adhesion.configuration import load_configuration
 from wheel_rail_adhesion.estimator import AdhesionEstimate, AdhesionEstimator
-from wheel_rail_adhesion.replay import load_configuration
 from wheel_rail_adhesion.ros_messages import (
     joint_state_message,
     level_name,

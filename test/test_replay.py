@@ -21,6 +21,7 @@ from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
 
 from wheel_rail_adhesion import estimator as estimator_module
+from wheel_rail_adhesion.configuration import load_configuration
 from wheel_rail_adhesion.estimator import AdhesionEstimate, AdhesionEstimator
 from wheel_rail_adhesion.recording import (
     joint_state_message,
@@ -32,7 +33,6 @@ from wheel_rail_adhesion.replay import (
     CSV_COLUMNS,
     ReplayError,
     ReplaySummary,
-    load_configuration,
     replay,
 )
 from wheel_rail_adhesion.ros_messages import estimates_from_message, level_name

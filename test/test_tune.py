@@ -15,7 +15,8 @@ from conftest import BAGS
 from wheel_rail_adhesion import cli
 from wheel_rail_adhesion import tune as tune_module
 from wheel_rail_adhesion.config_keys import ESTIMATOR_KEYS, check_value
-from wheel_rail_adhesion.replay import load_configuration, replay
+from wheel_rail_adhesion.configuration import load_configuration
+from wheel_rail_adhesion.replay import replay
 from wheel_rail_adhesion.rig import RIG_KEYS, RigParameters, load_params_file
 from wheel_rail_adhesion.tune import (
     CACHE_NAME,

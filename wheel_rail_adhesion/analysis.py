@@ -139,7 +139,9 @@ class CreepModel:
         law, eff = self.split(z)
         shift, scale = (np.zeros(len(series)), np.ones(len(series)))
         if self.effect_parameters:
-            shift, scale = self.effect.series(eff, series.drivers())  # type: ignore[union-attr]
+            assert self.effect is not None
+            drivers = series.drivers()
+            shift, scale = self.effect.series(eff | self.effect.fixed_values(drivers), drivers)
         return self.curve.adhesion(law, series.creepage + shift, series.vehicle_speed,
                                    friction_scale=scale)
 

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from .analysis import Analysis, CandidateScore, Fit, MeasuredSeries, analyze_samples
-from .effects import EFFECTS, SpeedDependence
+from .configuration import load_configuration
+from .effects import EFFECTS
 from .estimator import PRIOR_PREFIX
 from .recording import open_recording
 from .rig import params_file_text
@@ -32,11 +33,7 @@ def run_analysis(
     bag: Path, *, params: Path | None = None, law: str | None = None, out_dir: Path
 ) -> Analysis:
     """Analyse recording ``bag`` and write the report files into ``out_dir``."""
-    from .replay import load_configuration
-
     recording = open_recording(bag)
-    if params is None and recording.rig_file is None:
-        raise ValueError(f"{bag}: no rig.yaml beside metadata.yaml; pass --params")
     rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
     law = config.friction_law
     if law == "auto":
@@ -71,9 +68,8 @@ def write_report(
     series, before, after = _predictions(analysis)
     chosen = analysis.chosen
     effect_parameters = dict(chosen.parameters)
-    if analysis.effect == SpeedDependence.name:
-        effect_parameters[SpeedDependence.reference_speed_key] = float(
-            np.mean(series.vehicle_speed))
+    if analysis.effect in EFFECTS:  # and the values it took from the recording
+        effect_parameters |= EFFECTS[analysis.effect].fixed_values(series.drivers())
     report: dict[str, Any] = {
         "effect": analysis.effect,
         "effect_parameters": effect_parameters,

@@ -86,6 +86,10 @@ class Effect:
         """The driver signal at each time (x axis of the residual plot)."""
         return d.t
 
+    def fixed_values(self, d: Drivers) -> dict[str, float]:
+        """The values of :attr:`fixed` the analyser takes from recording ``d``."""
+        return {}
+
     def starts(self, d: Drivers) -> list[dict[str, float]]:
         """Starting points for the fit, scaled to the recording's drivers: effects with a
         time constant have several local optima in it."""
@@ -140,10 +144,13 @@ class SpeedDependence(Effect):
     )
 
     def series(self, p: Mapping[str, float], d: Drivers) -> tuple[Array, Array]:
-        """While fitting, V_ref is the recording's mean speed (analyze writes it so)."""
-        v_ref = p.get(self.reference_speed_key, float(np.mean(d.vehicle_speed)))
+        v_ref = p[self.reference_speed_key]
         scale = np.exp(-p["friction_speed_coefficient"] * (d.vehicle_speed - v_ref))
         return np.zeros(len(d.t)), scale
+
+    def fixed_values(self, d: Drivers) -> dict[str, float]:
+        """V_ref = the recording's mean speed [m/s], so that c alone is fitted."""
+        return {self.reference_speed_key: float(np.mean(d.vehicle_speed))}
 
     def driver_signal(self, d: Drivers) -> Array:
         return d.vehicle_speed

@@ -29,18 +29,17 @@ from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
-from .config_keys import ESTIMATOR_KEYS, invalid_values
+from .configuration import load_configuration
 from .estimates import AdhesionEstimate
 from .replay_writer import BAG_NAME, CSV_NAME, BackgroundWriter, WriterError
 from .replay_writer import CSV_COLUMNS as CSV_COLUMNS  # the columns of estimates.csv
-from .rig import DEFAULT_NODE_NAME, RIG_KEYS, load_params_file
+from .rig import DEFAULT_NODE_NAME
 
 if TYPE_CHECKING:
     from .estimates import AxleStatus
-    from .estimator import AdhesionEstimator, EstimatorConfig
-    from .rig import RigParameters
+    from .estimator import AdhesionEstimator
     from .samples import Sample
 
 # The estimator, the recording reader, the messages and matplotlib are imported where used:
@@ -115,65 +114,6 @@ class ReplaySummary:
     def realtime_factor(self) -> float:
         """Data time per wall time of the estimator loop (bag reading excluded) [-]."""
         return self.duration / self.run_seconds if self.run_seconds > 0 else float("inf")
-
-
-# --- configuration ---------------------------------------------------------------------
-
-
-def load_configuration(
-    bag: Path, params: Path | None, law: str | None
-) -> tuple[RigParameters, EstimatorConfig]:
-    """The rig and the estimator configuration of a replay, as the node would make them
-    from the same params file (:func:`configuration_values`)."""
-    from .estimator import EstimatorConfig
-    from .rig import RigParameters
-
-    values = configuration_values(bag, params, law)
-    try:
-        return RigParameters.from_params(values), EstimatorConfig.from_params(values)
-    except ValueError as err:
-        raise ValueError(f"{_params_file(bag, params)}: {err}") from None
-
-
-def configuration_values(bag: Path, params: Path | None, law: str | None) -> dict[str, Any]:
-    """The parameter values the node would run with for recording ``bag``: every estimator
-    key at its config_keys default (the node declares them so) unless the file sets it,
-    range-checked as the node checks them (ValueError naming every bad key).
-
-    ``params`` None means the recording's own ``rig.yaml`` (beside ``metadata.yaml``); a
-    ``params`` file without any rig key (an estimator-only file such as tune's
-    ``tuned.yaml``) takes the rig keys from that ``rig.yaml``, as the node would from a
-    second ``--params-file``; ``law`` overrides ``friction_law`` (a registry name or 'auto').
-    """
-    from .recording import RIG_FILE_NAME
-
-    params = _params_file(bag, params)
-    given = load_params_file(params)
-    sheet = bag / RIG_FILE_NAME
-    if not any(key in given for key in RIG_KEYS) and sheet.is_file():
-        rig_sheet = load_params_file(sheet)
-        given = {key: rig_sheet[key] for key in RIG_KEYS if key in rig_sheet} | given
-    values = {k.name: k.default for k in ESTIMATOR_KEYS} | given
-    if law is not None:
-        values["friction_law"] = law
-    if invalid := invalid_values(values):
-        raise ValueError(f"{params}: {'; '.join(invalid)}")
-    return values
-
-
-def _params_file(bag: Path, params: Path | None) -> Path:
-    """``params``, or the recording's rig sheet (ReplayError when it has none)."""
-    from .recording import RIG_FILE_NAME
-
-    if params is not None:
-        return params
-    sheet = bag / RIG_FILE_NAME
-    if not sheet.is_file():
-        raise ReplayError(
-            f"{bag}: no {RIG_FILE_NAME} beside metadata.yaml; "
-            "pass the rig's parameter sheet with --params <rig.yaml>"
-        )
-    return sheet
 
 
 # --- outputs ---------------------------------------------------------------------------
@@ -286,10 +226,11 @@ def replay(
     Raises:
         RecordingError: the recording cannot be read (not a rosbag2 folder, corrupt,
             missing topic, wrong message type).
-        ReplayError: no rig sheet; interrupted (outputs so far kept); writing the
+        ReplayError: interrupted (outputs so far kept); writing the
             outputs failed (what was written is kept).
         IncompleteReplayError: the recording is damaged; its readable part was replayed.
-        ValueError: the params file is invalid (ParamsFileError, a bad key value).
+        ValueError: no rig sheet, or the params file is invalid (ParamsFileError, a bad
+            key value).
     """
     from .estimator import AdhesionEstimator
     from .recording import IncompleteRecordingError, open_recording

@@ -12,9 +12,10 @@ Inputs (bag-format.md) arrive as rclpy messages: ``wheel_speed`` and ``brake_tor
 Outputs are built as message objects of rosbags' ROS 2 Jazzy typestore (plain dataclasses
 with the ROS field names) and turned into CDR bytes once, by :func:`serialize`: the node
 publishes those bytes (rclpy's ``Publisher.publish`` takes a serialised message) and the
-replay writes them into its bag. This serialiser is about three times faster than building
-and serialising rclpy messages, and it zeroes the CDR padding, which rclpy's leaves
-uninitialised — so the same estimate always gives the same bytes.
+replay writes them into its bag. Building and serialising both messages of an estimate
+this way takes ~33 us against ~46 us with rclpy messages, and the serialiser zeroes the
+CDR padding, which rclpy's leaves uninitialised — so the same estimate always gives the
+same bytes.
 
 - ``adhesion_limit`` (``geometry_msgs/Vector3Stamped``), what a controller consumes in one
   line, ``mu_max = msg.vector.x``: x = adhesion limit mu_max [-], y = its standard deviation

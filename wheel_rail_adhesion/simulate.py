@@ -43,8 +43,6 @@ from .samples import BRAKE_TORQUE, CHANNELS, VEHICLE_SPEED, WHEEL_SPEED
 from .scenarios import SCENARIOS, apply_overrides, get_scenario
 from .truth import TRUTH_FILE_NAME
 
-"""Name of the truth file beside ``metadata.yaml``."""
-
 
 def simulate_to_bag(
     scenario_name: str,

@@ -7,7 +7,7 @@ braking tests, locally in parallel or on a Dask cluster (the adapter of
         [--tolerance NATS] [--workers N] [--scheduler ADDRESS] [--no-progress]
 
 Every recording gets the configuration the replay would give it
-(:func:`~wheel_rail_adhesion.replay.load_configuration` with ``--params``/``--law``); the
+(:func:`~wheel_rail_adhesion.configuration.load_configuration` with ``--params``/``--law``); the
 optimiser's candidates override the tuned keys. Each batch of candidates is one task per
 recording x candidate, run by :func:`~wheel_rail_adhesion.tuning.evaluate`:
 
@@ -128,8 +128,8 @@ def recording_digest(path: Path) -> str:
 
 def prepare(bag: Path, params: Path | None, law: str | None) -> Bag:
     """The recording with the configuration the replay would give it."""
+    from .configuration import load_configuration
     from .recording import open_recording
-    from .replay import load_configuration
 
     bag = Path(bag).resolve()
     if not (bag / "metadata.yaml").is_file():
@@ -343,7 +343,7 @@ def tune(
 
     Raises:
         TuneError: a recording given twice, Dask missing, or interrupted (resumable).
-        RecordingError, ReplayError, ValueError: a recording or params file is unusable.
+        RecordingError, ValueError: a recording or params file is unusable.
     """
     training = [prepare(b, params, law) for b in bags]
     held = [prepare(b, params, law) for b in holdout]
@@ -537,7 +537,6 @@ def format_summary(result: TuneResult) -> str:
 def add_tune_parser(subparsers: argparse._SubParsersAction) -> None:
     """Register ``tune`` on the CLI's sub-parsers (see :mod:`wheel_rail_adhesion.cli`)."""
     from .recording import RecordingError
-    from .replay import ReplayError
 
     parser = subparsers.add_parser(
         "tune", help="tune the filter noise levels against recordings (local or Dask)",
@@ -572,7 +571,7 @@ def add_tune_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="Dask scheduler address (default: Dask's scheduler-address "
                              "config key, else local)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
-    parser.set_defaults(run=run_tune, user_errors=(TuneError, RecordingError, ReplayError))
+    parser.set_defaults(run=run_tune, user_errors=(TuneError, RecordingError))
 
 
 def run_tune(args: argparse.Namespace) -> int:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 Number = float | NDArray[np.float64]
 """A float or a numpy array of floats (the formulas broadcast)."""
@@ -46,9 +46,7 @@ class Wheelset:
         floats give a float, arrays an array."""
         return (brake_torque + self.wheel_inertia * wheel_acceleration) / self.torque_per_adhesion
 
-    def wheel_acceleration(self, adhesion: ArrayLike, brake_torque: ArrayLike) -> NDArray:
-        """domega/dt [rad/s^2] from mu [-] and T_b [N m]: the balance solved the other way."""
-        mu = np.asarray(adhesion, dtype=float)
-        return (mu * self.torque_per_adhesion - np.asarray(brake_torque, dtype=float)) / (
-            self.wheel_inertia
-        )
+    def wheel_acceleration(self, adhesion: Number, brake_torque: Number) -> Number:
+        """domega/dt [rad/s^2] from mu [-] and T_b [N m]: the balance solved the other way;
+        floats give a float, arrays an array."""
+        return (adhesion * self.torque_per_adhesion - brake_torque) / self.wheel_inertia
