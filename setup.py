@@ -55,8 +55,8 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "wheel-rail-adhesion = wheel_rail_adhesion.cli:main",
-            "adhesion_estimator = wheel_rail_adhesion.node:main",
+            "wheel-rail-adhesion = wheel_rail_adhesion.cli.main:main",
+            "adhesion_estimator = wheel_rail_adhesion.ros.node:main",
         ],
     },
 )

@@ -15,9 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from wheel_rail_adhesion.estimator import AdhesionEstimate, AdhesionEstimator, EstimatorConfig
-from wheel_rail_adhesion.recording import open_recording
-from wheel_rail_adhesion.rig import RigParameters
+from wheel_rail_adhesion.bag.reader import open_recording
+from wheel_rail_adhesion.config.rig_sheet import RigParameters
+from wheel_rail_adhesion.estimation.estimator import (
+    AdhesionEstimate,
+    AdhesionEstimator,
+    EstimatorConfig,
+)
 
 BAGS = Path(__file__).resolve().parent.parent / "bags"
 RECORDINGS = ("rig_dry_120kmh", "rig_wet_200kmh", "rig_dry_to_wet_160kmh")
@@ -54,16 +58,20 @@ def measure(name: str, law: str) -> tuple[float, np.ndarray]:
 def main() -> int:
     run(RECORDINGS[0], "polach_exponential")  # warm-up: imports, caches, allocator
     failed = False
-    print(f"{'recording':24s} {'law':20s} {'x real time':>12s} {'p50 [ms]':>9s} "
-          f"{'p99 [ms]':>9s}  verdict")
+    print(
+        f"{'recording':24s} {'law':20s} {'x real time':>12s} {'p50 [ms]':>9s} "
+        f"{'p99 [ms]':>9s}  verdict"
+    )
     for law, target in TARGET_REAL_TIME.items():
         for name in RECORDINGS:
             factor, times = measure(name, law)
             p50, p99 = np.percentile(times, [50, 99])
             ok = factor >= target and p99 <= TARGET_P99_UPDATE
             failed |= not ok
-            print(f"{name:24s} {law:20s} {factor:12.0f} {p50 * 1e3:9.3f} {p99 * 1e3:9.3f}  "
-                  f"{'ok' if ok else 'MISSED'} (target >= {target:.0f}x, p99 <= 1 ms)")
+            print(
+                f"{name:24s} {law:20s} {factor:12.0f} {p50 * 1e3:9.3f} {p99 * 1e3:9.3f}  "
+                f"{'ok' if ok else 'MISSED'} (target >= {target:.0f}x, p99 <= 1 ms)"
+            )
     return 1 if failed else 0
 
 

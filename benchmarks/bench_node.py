@@ -60,10 +60,9 @@ def publish(seconds: float) -> int:
     from rosbags.rosbag2 import Reader
     from sensor_msgs.msg import JointState
 
-    from wheel_rail_adhesion.ros_messages import stamp_to_seconds
+    from wheel_rail_adhesion.bag.messages import stamp_to_seconds
 
-    types = {"wheel_speed": JointState, "vehicle_speed": TwistStamped,
-             "brake_torque": JointState}
+    types = {"wheel_speed": JointState, "vehicle_speed": TwistStamped, "brake_torque": JointState}
     messages = []
     with Reader(BAG) as reader:
         for connection, _, raw in reader.messages():
@@ -110,8 +109,8 @@ def node_latency(seconds: float) -> tuple[np.ndarray, int]:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
-    from wheel_rail_adhesion.node import AdhesionEstimatorNode
-    from wheel_rail_adhesion.rig import load_params_file
+    from wheel_rail_adhesion.config.rig_sheet import load_params_file
+    from wheel_rail_adhesion.ros.node import AdhesionEstimatorNode
 
     params = load_params_file(BAG / "rig.yaml") | {"axles": AXLES, "reliable_inputs": True}
     rclpy.init()
@@ -184,17 +183,16 @@ def machine_stalls(seconds: float) -> np.ndarray:
 
 def replay_throughput(runs: int = 5) -> dict[str, float]:
     """Median over ``runs`` replays after a warm-up one, each figure on its own."""
-    from wheel_rail_adhesion.configuration import load_configuration
-    from wheel_rail_adhesion.estimator import AdhesionEstimator
-    from wheel_rail_adhesion.recording import open_recording
-    from wheel_rail_adhesion.replay import replay
+    from wheel_rail_adhesion.bag.reader import open_recording
+    from wheel_rail_adhesion.config.loading import load_configuration
+    from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
+    from wheel_rail_adhesion.replay.run import replay
 
     summaries, calls = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(runs + 1):
             t0 = time.perf_counter()
-            summaries.append(replay(BAG, params=None, law=None, out_dir=Path(tmp),
-                                    progress=False))
+            summaries.append(replay(BAG, params=None, law=None, out_dir=Path(tmp), progress=False))
             calls.append(time.perf_counter() - t0)
     summaries, calls = summaries[1:], calls[1:]
     samples = list(open_recording(BAG).samples())
@@ -227,8 +225,12 @@ def replay_throughput(runs: int = 5) -> dict[str, float]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=12.0,
-                        help="seconds of the recording published live (default 12)")
+    parser.add_argument(
+        "--seconds",
+        type=float,
+        default=12.0,
+        help="seconds of the recording published live (default 12)",
+    )
     parser.add_argument("--publish", type=float, help=argparse.SUPPRESS)
     parser.add_argument("--replay-part", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -247,34 +249,59 @@ def main() -> int:
     # shutdown)
     stalls = machine_stalls(args.seconds)
     times, estimates = node_latency(args.seconds)
-    r = json.loads(subprocess.run(
-        [sys.executable, __file__, "--replay-part"], check=True, capture_output=True,
-        text=True,
-    ).stdout)
+    r = json.loads(
+        subprocess.run(
+            [sys.executable, __file__, "--replay-part"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout
+    )
     ms = 1e3
     p50, p99 = (np.percentile(times, q) for q in (50, 99)) if times.size else (np.inf, np.inf)
     rows = [
-        (f"node: callbacks completing estimates ({len(AXLES)} axles)", f"{times.size}",
-         "", None),
+        (f"node: callbacks completing estimates ({len(AXLES)} axles)", f"{times.size}", "", None),
         ("node: estimates published", f"{estimates}", "", None),
         ("node: latency p50 [ms]", f"{p50 * ms:.2f}", "", None),
-        ("node: latency p99 [ms]", f"{p99 * ms:.2f}", f"<= {TARGET_P99 * ms:.0f}",
-         p99 <= TARGET_P99),
-        ("node: latency p95 / max [ms]",
-         f"{np.percentile(times, 95) * ms:.2f} / {times.max() * ms:.2f}" if times.size else "-",
-         "", None),
-        (f"machine: stalls > {STALL * ms:.0f} ms of a busy loop in {args.seconds:.0f} s "
-         "(count / max [ms])",
-         f"{stalls.size} / {stalls.max() * ms if stalls.size else 0.0:.1f}", "", None),
-        (f"replay ({r['law']}, {r['duration']:.0f} s, median of {r['runs']}): "
-         "excl. bag reading [x real time]",
-         f"{r['excl']:.0f}", f">= {TARGET_REPLAY:.0f}", r["excl"] >= TARGET_REPLAY),
-        ("replay: incl. bag reading [x real time]", f"{r['incl']:.0f}",
-         f"(>= {TARGET_REPLAY:.0f})", None),
-        ("replay: whole replay() call, incl. figure [x real time]", f"{r['all']:.0f}", "",
-         None),
-        ("replay: read / run / figure / whole call [s]",
-         f"{r['read']:.2f} / {r['run']:.2f} / {r['plot']:.2f} / {r['call']:.2f}", "", None),
+        (
+            "node: latency p99 [ms]",
+            f"{p99 * ms:.2f}",
+            f"<= {TARGET_P99 * ms:.0f}",
+            p99 <= TARGET_P99,
+        ),
+        (
+            "node: latency p95 / max [ms]",
+            f"{np.percentile(times, 95) * ms:.2f} / {times.max() * ms:.2f}" if times.size else "-",
+            "",
+            None,
+        ),
+        (
+            f"machine: stalls > {STALL * ms:.0f} ms of a busy loop in {args.seconds:.0f} s "
+            "(count / max [ms])",
+            f"{stalls.size} / {stalls.max() * ms if stalls.size else 0.0:.1f}",
+            "",
+            None,
+        ),
+        (
+            f"replay ({r['law']}, {r['duration']:.0f} s, median of {r['runs']}): "
+            "excl. bag reading [x real time]",
+            f"{r['excl']:.0f}",
+            f">= {TARGET_REPLAY:.0f}",
+            r["excl"] >= TARGET_REPLAY,
+        ),
+        (
+            "replay: incl. bag reading [x real time]",
+            f"{r['incl']:.0f}",
+            f"(>= {TARGET_REPLAY:.0f})",
+            None,
+        ),
+        ("replay: whole replay() call, incl. figure [x real time]", f"{r['all']:.0f}", "", None),
+        (
+            "replay: read / run / figure / whole call [s]",
+            f"{r['read']:.2f} / {r['run']:.2f} / {r['plot']:.2f} / {r['call']:.2f}",
+            "",
+            None,
+        ),
         ("estimator alone, samples in memory [x real time]", f"{r['alone']:.0f}", "", None),
     ]
     width = max(len(name) for name, *_ in rows)

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from wheel_rail_adhesion.estimator import AdhesionEstimator, EstimatorConfig, Output
-from wheel_rail_adhesion.recording import open_recording
-from wheel_rail_adhesion.rig import RigParameters
-from wheel_rail_adhesion.samples import Sample
+from wheel_rail_adhesion.bag.reader import open_recording
+from wheel_rail_adhesion.config.rig_sheet import RigParameters
+from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator, EstimatorConfig, Output
+from wheel_rail_adhesion.estimation.samples import Sample
 
 BAGS = Path(__file__).resolve().parent.parent / "bags"
 RECORDINGS = ("rig_dry_120kmh", "rig_wet_200kmh", "rig_dry_to_wet_160kmh")

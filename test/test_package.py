@@ -17,8 +17,8 @@ import pytest
 import setuptools
 import yaml
 
-from wheel_rail_adhesion import config_keys as config_keys_module
-from wheel_rail_adhesion.rig import RIG_KEYS, load_params_file
+from wheel_rail_adhesion.config import keys as config_keys_module
+from wheel_rail_adhesion.config.rig_sheet import RIG_KEYS, load_params_file
 
 REPO = Path(__file__).resolve().parents[1]
 PACKAGE = "wheel_rail_adhesion"
@@ -123,15 +123,25 @@ def test_setup_installs_every_bundled_recording_file(setup_kwargs: dict[str, Any
 def test_setup_entry_points(setup_kwargs: dict[str, Any]) -> None:
     scripts = set(setup_kwargs["entry_points"]["console_scripts"])
     assert scripts == {
-        "wheel-rail-adhesion = wheel_rail_adhesion.cli:main",
-        "adhesion_estimator = wheel_rail_adhesion.node:main",
+        "wheel-rail-adhesion = wheel_rail_adhesion.cli.main:main",
+        "adhesion_estimator = wheel_rail_adhesion.ros.node:main",
     }
 
 
 def test_setup_install_requires_runtime_deps(setup_kwargs: dict[str, Any]) -> None:
     requires = set(setup_kwargs["install_requires"])
-    assert requires == {"numpy", "scipy", "filterpy", "numba", "rosbags", "matplotlib",
-                        "pyyaml", "tqdm", "dask", "distributed"}
+    assert requires == {
+        "numpy",
+        "scipy",
+        "filterpy",
+        "numba",
+        "rosbags",
+        "matplotlib",
+        "pyyaml",
+        "tqdm",
+        "dask",
+        "distributed",
+    }
     pinned = {
         line.split("==")[0].strip().lower()
         for line in (REPO / "requirements.txt").read_text().splitlines()

@@ -1,7 +1,7 @@
-"""``python -m wheel_rail_adhesion``: the command line of :mod:`wheel_rail_adhesion.cli`."""
+"""``python -m wheel_rail_adhesion``: the command line of :mod:`wheel_rail_adhesion.cli.main`."""
 
 import sys
 
-from .cli import main
+from wheel_rail_adhesion.cli.main import main
 
 sys.exit(main())

@@ -1,0 +1,178 @@
+"""InputAligner: alignment on header.stamp, hold, staleness, bad and late samples."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from wheel_rail_adhesion.estimation.alignment import InputAligner
+from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED, Sample
+
+
+def wheel(t: float, v: float = 70.0, axle: str = "a1") -> Sample:
+    return Sample(t, WHEEL_SPEED, axle, v)
+
+
+def speed(t: float, v: float) -> Sample:
+    return Sample(t, VEHICLE_SPEED, None, v)
+
+
+def torque(t: float, v: float, axle: str = "a1") -> Sample:
+    return Sample(t, BRAKE_TORQUE, axle, v)
+
+
+def feed(aligner: InputAligner, samples: list[Sample]) -> list:
+    out = []
+    for s in samples:
+        out.extend(aligner.add(s).aligned)
+    return out
+
+
+def test_interpolates_slower_channels_at_the_wheel_speed_stamp() -> None:
+    al = InputAligner(["a1"], alignment_delay=0.03)
+    out = feed(
+        al,
+        [
+            speed(0.0, 30.0),
+            torque(0.0, 100.0),
+            wheel(0.004),
+            torque(0.005, 200.0),
+            speed(0.01, 31.0),
+        ],
+    )
+    assert len(out) == 1
+    a = out[0]
+    assert a.stamp == 0.004 and a.wheel_speed == 70.0
+    assert a.vehicle_speed == pytest.approx(30.4)
+    assert a.brake_torque == pytest.approx(180.0)
+    assert a.stale == ()
+
+
+def test_arrival_order_does_not_change_the_result() -> None:
+    samples = [
+        speed(0.0, 30.0),
+        torque(0.0, 100.0),
+        wheel(0.004),
+        torque(0.005, 200.0),
+        speed(0.01, 31.0),
+        wheel(0.009),
+        torque(0.011, 300.0),
+        speed(0.02, 32.0),
+    ]
+    reordered = [samples[i] for i in (2, 0, 1, 5, 3, 4, 7, 6)]
+    first = feed(InputAligner(["a1"]), samples)
+    second = feed(InputAligner(["a1"]), reordered)
+    assert first == second and len(first) == 2
+
+
+def test_holds_after_the_alignment_delay_and_flags_stale() -> None:
+    al = InputAligner(["a1"], alignment_delay=0.03, stale_timeout=0.2)
+    out = feed(al, [speed(0.0, 30.0), torque(0.0, 100.0), wheel(0.01)])
+    assert out == []  # waits for later V and T_b
+    out = feed(al, [wheel(0.02), wheel(0.045)])  # data clock passes 0.01 + delay
+    assert [a.stamp for a in out] == [0.01]
+    assert out[0].vehicle_speed == 30.0 and out[0].stale == ()
+    out = feed(al, [wheel(0.5)])  # 0.5 s without V or T_b: stale
+    assert out[-1].stamp == 0.045 or out  # earlier ones released
+    late = feed(al, [wheel(0.6)])
+    assert late and set(late[-1].stale) == {VEHICLE_SPEED, BRAKE_TORQUE}
+
+
+@pytest.mark.parametrize(
+    ("sample", "reason"),
+    [
+        (Sample(0.1, WHEEL_SPEED, "nope", 1.0), "unknown_axle"),
+        (Sample(0.1, WHEEL_SPEED, "a1", math.nan), "non_finite"),
+        (Sample(math.inf, VEHICLE_SPEED, None, 1.0), "non_finite"),
+        (Sample(0.1, "pressure", "a1", 1.0), "unknown_channel"),
+    ],
+)
+def test_rejects_bad_samples_with_a_reason(sample: Sample, reason: str) -> None:
+    assert InputAligner(["a1"]).add(sample).rejected == reason
+
+
+def test_duplicate_and_out_of_order_wheel_speed() -> None:
+    al = InputAligner(["a1"])
+    feed(
+        al, [speed(0.0, 30.0), torque(0.0, 1.0), wheel(0.01), speed(0.02, 30.0), torque(0.02, 1.0)]
+    )
+    assert al.add(wheel(0.01)).rejected == "out_of_order"  # already emitted
+    assert al.add(speed(0.02, 30.0)).rejected == "duplicate_stamp"
+    assert al.add(wheel(0.005)).rejected == "out_of_order"
+
+
+def test_backward_jump_resets_instead_of_rejecting_forever() -> None:
+    al = InputAligner(["a1"], backward_jump=1.0)
+    feed(
+        al,
+        [
+            speed(100.0, 30.0),
+            torque(100.0, 1.0),
+            wheel(100.01),
+            speed(100.02, 30.0),
+            torque(100.02, 1.0),
+        ],
+    )
+    assert al.add(speed(0.0, 30.0)).rejected == "stale_stamp"  # one bad stamp: refused
+    assert al.add(torque(0.0, 2.0)).rejected == "stale_stamp"
+    result = al.add(wheel(0.005))  # the third in a row: the bag looped
+    assert result.reset and result.rejected is None
+    out = feed(al, [speed(0.0, 30.0), torque(0.0, 2.0), speed(0.02, 30.0), torque(0.02, 2.0)])
+    assert [a.stamp for a in out] == [0.005]
+
+
+def test_a_single_old_stamp_does_not_reset() -> None:
+    al = InputAligner(["a1"], backward_jump=1.0)
+    feed(al, [speed(100.0, 30.0), torque(100.0, 1.0), wheel(100.01)])
+    assert al.add(torque(3.0, 5.0)).rejected == "stale_stamp"
+    out = feed(al, [speed(100.02, 30.0), torque(100.02, 1.0)])
+    assert [a.stamp for a in out] == [100.01] and out[0].brake_torque == 1.0
+
+
+def test_a_flood_of_one_stale_message_does_not_reset() -> None:
+    """A backlog of one repeated message far behind the clock is no restarted clock."""
+    al = InputAligner(["a1"], backward_jump=1.0)
+    feed(al, [speed(100.0, 30.0), torque(100.0, 1.0), wheel(100.01)])
+    results = [al.add(wheel(98.0)) for _ in range(50)]
+    assert {r.rejected for r in results} == {"stale_stamp"}
+    assert not any(r.reset for r in results)
+    out = feed(al, [speed(100.02, 30.0), torque(100.02, 1.0)])
+    assert [a.stamp for a in out] == [100.01]
+
+
+def test_one_channel_lagging_far_behind_does_not_reset() -> None:
+    """A wheel-speed backlog delivered late (> backward_jump behind the other channels) is
+    refused sample by sample, never taken for a restarted clock."""
+    al = InputAligner(["a1"], backward_jump=1.0)
+    feed(al, [speed(100.0, 30.0), torque(100.0, 1.0), wheel(100.01)])
+    results = [al.add(wheel(98.0 + 0.005 * k)) for k in range(1, 40)]
+    assert {r.rejected for r in results} == {"stale_stamp"}
+    assert not any(r.reset for r in results)
+
+
+def test_vehicle_speed_serves_every_axle() -> None:
+    al = InputAligner(["a1", "a2"])
+    out = feed(
+        al,
+        [
+            speed(0.0, 30.0),
+            torque(0.0, 1.0, "a1"),
+            torque(0.0, 2.0, "a2"),
+            wheel(0.005, 70.0, "a1"),
+            wheel(0.005, 71.0, "a2"),
+            torque(0.01, 1.0, "a1"),
+            torque(0.01, 2.0, "a2"),
+            speed(0.01, 30.0),
+        ],
+    )
+    assert sorted((a.axle, a.wheel_speed, a.brake_torque) for a in out) == [
+        ("a1", 70.0, 1.0),
+        ("a2", 71.0, 2.0),
+    ]
+
+
+def test_flush_releases_pending_samples() -> None:
+    al = InputAligner(["a1"])
+    feed(al, [speed(0.0, 30.0), torque(0.0, 1.0), wheel(0.01)])
+    assert [a.stamp for a in al.flush()] == [0.01]

@@ -1,0 +1,147 @@
+"""The adhesion limit of an uncertain creep curve: the compiled kernels against filterpy and
+numpy, and the propagated limit against the full analysis of adhesion_limit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from filterpy.kalman import MerweScaledSigmaPoints, unscented_transform
+
+from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
+from wheel_rail_adhesion.estimation.limit_propagation import (
+    LimitPropagator,
+    peak_moments,
+    sigma_points,
+)
+from wheel_rail_adhesion.physics.contact import ContactPatch
+from wheel_rail_adhesion.physics.friction_laws import make_friction_law
+from wheel_rail_adhesion.physics.peak import model_adhesion_limit
+from wheel_rail_adhesion.physics.polach import PolachModel, polach_adhesion
+
+CONTACT = ContactPatch(0.0065, 0.0055, 63765.0)
+RNG = np.random.default_rng(20261212)
+
+
+def _random_covariance(n: int, scale: float = 0.3) -> np.ndarray:
+    a = RNG.normal(size=(n, n)) * scale
+    return a @ a.T + 1e-3 * np.eye(n)
+
+
+def _unbounded(curve: CreepCurve, values: dict[str, float]) -> np.ndarray:
+    return np.array([p.to_unbounded(values[p.name]) for p in curve.parameters])
+
+
+@pytest.mark.parametrize("n", [1, 4, 7])
+def test_sigma_points_are_filterpys(n: int) -> None:
+    mean, cov = RNG.normal(size=n), _random_covariance(n)
+    points = MerweScaledSigmaPoints(n, alpha=1.0, beta=2.0, kappa=0.0)
+    expected = points.sigma_points(mean, cov)
+    assert sigma_points(mean, cov, float(n)) == pytest.approx(expected, rel=1e-12, abs=1e-14)
+
+
+def test_sigma_points_refuse_an_indefinite_covariance() -> None:
+    cov = _random_covariance(3)
+    cov[0, 0] = -1.0
+    with pytest.raises(np.linalg.LinAlgError):
+        sigma_points(np.zeros(3), cov, 3.0)
+
+
+def _reference_moments(friction, grid, ratio, k_a, k_s, wm, wc):
+    """The same quantities, the slow way: numpy's argmax, the vertex of np.polyfit through
+    the three points around it in ln s, and filterpy's unscented_transform."""
+    mu = polach_adhesion(grid, friction, ratio, k_a[:, None], k_s[:, None])
+    peaks = []
+    for row in mu:
+        i = int(np.clip(np.argmax(row), 1, len(row) - 2))
+        x = np.log(grid[i - 1 : i + 2])
+        c2, c1, c0 = np.polyfit(x - x[1], row[i - 1 : i + 2], 2)
+        d = np.clip(-c1 / (2.0 * c2), x[0] - x[1], x[2] - x[1])
+        peaks.append((max(c0 + c1 * d + c2 * d * d, row[i]), grid[i] * np.exp(d)))
+    mean, cov = unscented_transform(np.array(peaks), wm, wc)
+    return mean, np.diag(cov)
+
+
+def test_peak_moments_match_numpy_and_filterpys_unscented_transform() -> None:
+    n, rows = 4, 9
+    grid = np.geomspace(1e-4, 0.4, 48)
+    points = MerweScaledSigmaPoints(n, alpha=1.0, beta=2.0, kappa=0.0)
+    law = make_friction_law("polach_exponential", mu0=0.4, A=0.4, B=0.5)
+    mu0 = RNG.uniform(0.2, 0.5, size=(rows, 1))
+    friction = np.ascontiguousarray(mu0 / 0.4 * law.value(grid * 30.0))
+    k_a = RNG.uniform(0.2, 1.0, size=rows)
+    k_s = RNG.uniform(0.05, 0.4, size=rows)
+    ratio = CreepCurve("polach_exponential", CONTACT).stiffness_ratio
+    step = float(np.log(grid[1] / grid[0]))
+    (limit, limit_var), (creep, creep_var) = peak_moments(
+        friction, grid, ratio, k_a, k_s, step, points.Wm, points.Wc
+    )
+    mean, var = _reference_moments(friction, grid, ratio, k_a, k_s, points.Wm, points.Wc)
+    assert (limit, creep) == pytest.approx(tuple(mean), rel=1e-9)
+    assert (limit_var, creep_var) == pytest.approx(tuple(var), rel=1e-7)
+    assert limit_var > 0.0 and creep_var > 0.0
+
+
+@pytest.mark.parametrize(
+    ("law", "values"),
+    [
+        ("polach_exponential", {"mu0": 0.42, "A": 0.35, "B": 0.6}),
+        ("rational", None),
+        ("savkoor", None),
+    ],
+)
+def test_a_certain_curve_has_the_limit_of_the_full_analysis(law: str, values) -> None:
+    curve = CreepCurve(law, CONTACT)
+    params = {p.name: p.default for p in curve.parameters} | (values or {})
+    params |= {"k_A": 0.7, "k_S": 0.25}
+    propagator = LimitPropagator(curve)
+    lim = propagator.propagate(_unbounded(curve, params), np.eye(curve.dim) * 1e-12, 35.0)
+    friction = make_friction_law(
+        law, **{k: v for k, v in params.items() if k not in ("k_A", "k_S")}
+    )
+    full = model_adhesion_limit(
+        PolachModel(CONTACT, 0.7, 0.25), friction, 35.0, creepage_min=1e-4, creepage_max=0.4
+    )
+    assert lim.adhesion_limit == pytest.approx(float(full.adhesion_max), rel=2e-4)
+    assert lim.optimal_creepage == pytest.approx(float(full.optimal_creepage), rel=0.05)
+    assert lim.adhesion_limit_std < 1e-5
+
+
+def test_spread_of_the_limit_grows_with_the_covariance() -> None:
+    curve = CreepCurve("polach_exponential", CONTACT)
+    propagator = LimitPropagator(curve)
+    mean = curve.prior_mean()
+    stds = [
+        propagator.propagate(mean, np.eye(curve.dim) * v, 30.0).adhesion_limit_std
+        for v in (1e-6, 1e-4, 1e-2)
+    ]
+    assert stds[0] < stds[1] < stds[2]
+    assert stds[1] / stds[0] == pytest.approx(10.0, rel=0.05)  # linear for small spreads
+
+
+def test_a_law_constant_in_sliding_speed_broadcasts_to_the_grid() -> None:
+    curve = CreepCurve("coulomb", CONTACT)
+    lim = LimitPropagator(curve).propagate(curve.prior_mean(), np.eye(curve.dim) * 1e-3, 30.0)
+    assert np.isfinite(lim.adhesion_limit) and lim.adhesion_limit > 0.0
+
+
+def test_a_covariance_made_indefinite_by_rounding_is_nudged() -> None:
+    curve = CreepCurve("polach_exponential", CONTACT)
+    propagator = LimitPropagator(curve)
+    mean = curve.prior_mean()
+    v = np.full(curve.dim, 0.1)
+    singular = np.outer(v, v) - 1e-15 * np.eye(curve.dim)  # rank one, a hair below zero
+    lim = propagator.propagate(mean, singular, 30.0)
+    assert np.isfinite(lim.adhesion_limit) and np.isfinite(lim.adhesion_limit_std)
+
+
+def test_friction_scale_is_a_law_with_scaled_friction() -> None:
+    curve = CreepCurve("coulomb", CONTACT)
+    propagator = LimitPropagator(curve)
+    params = {"c": 0.3, "k_A": 0.55, "k_S": 0.25}
+    halved = params | {"c": 0.15}
+    cov = np.eye(curve.dim) * 1e-10
+    scaled = propagator.propagate(_unbounded(curve, params), cov, 30.0, friction_scale=0.5)
+    expected = propagator.propagate(_unbounded(curve, halved), cov, 30.0)
+    assert scaled.adhesion_limit == pytest.approx(expected.adhesion_limit, rel=1e-9)
+    assert scaled.optimal_creepage == pytest.approx(expected.optimal_creepage, rel=1e-9)
+    assert scaled.adhesion_limit < 0.15

@@ -1,0 +1,241 @@
+"""The tuning core: the truth-free score, the search space, the seeded optimiser, and
+``evaluate`` as a picklable task."""
+
+from __future__ import annotations
+
+import json
+import math
+import pickle
+from functools import cache
+from typing import Any
+
+import numpy as np
+import pytest
+from conftest import BAGS, rig_of
+
+from wheel_rail_adhesion.estimation.estimator import AdhesionEstimate, EstimatorConfig, Innovation
+from wheel_rail_adhesion.tuning.score import (
+    CANDIDATE_KEYS,
+    DEFAULT_KEYS,
+    NIS_CAP,
+    InnovationScore,
+    SearchResult,
+    Trial,
+    evaluate,
+    optimise,
+    predicting_innovations,
+    propose,
+    score_innovations,
+    search_space,
+)
+
+RECORDING = "rig_wet_200kmh"
+
+
+def innovations(errors: np.ndarray, variance: float, law: str = "a") -> list[Innovation]:
+    return [
+        Innovation(float(k), "w1", law, float(y), variance, float(y * y / variance), True)
+        for k, y in enumerate(errors)
+    ]
+
+
+def base_params(name: str = RECORDING, **changes: Any) -> dict[str, Any]:
+    """Rig and default estimator keys of a bundled recording, with ``changes``."""
+    return rig_of(name).to_params() | EstimatorConfig().to_params() | changes
+
+
+@cache
+def evaluated(**changes: Any) -> dict[str, Any]:
+    return evaluate(BAGS / RECORDING, base_params(**changes))
+
+
+# --- the score ---------------------------------------------------------------------------
+
+
+def test_honest_sigma_scores_best_and_is_consistent() -> None:
+    errors = np.random.default_rng(1).normal(0.0, 0.01, 4000)
+    honest = score_innovations(innovations(errors, 1e-4))
+    assert honest.count == 4000
+    assert honest.mean_nis == pytest.approx(1.0, abs=0.05)
+    assert honest.consistency < 0.05
+    assert honest.rmse == pytest.approx(0.01, rel=0.03)
+    for wrong in (1e-6, 1e-5, 1e-3, 1e-2):  # over- and under-confident by 10x, 100x
+        dishonest = score_innovations(innovations(errors, wrong))
+        assert dishonest.score > honest.score + 0.5
+        assert dishonest.consistency > 2.0
+        assert dishonest.rmse == honest.rmse  # same predictions, only the sigma differs
+
+
+def test_the_cap_bounds_an_outlier_and_pooling_adds_sums() -> None:
+    one = score_innovations(innovations(np.array([0.0, 1.0]), 1e-4))
+    assert one.capped == 1
+    assert one.nll_sum == pytest.approx(0.5 * (NIS_CAP + 2 * math.log(2 * math.pi * 1e-4)))
+    two = one + score_innovations(innovations(np.array([0.01]), 1e-4))
+    assert two.count == 3 and two.capped == 1
+    assert InnovationScore.from_dict(two.to_dict()) == two
+    assert math.isnan(InnovationScore().score)
+
+
+def test_bank_is_scored_by_the_law_it_published_before_the_measurement() -> None:
+    def estimate(stamp: float, law: str) -> AdhesionEstimate:
+        return AdhesionEstimate(
+            stamp, "w1", 30.0, 0.01, 0.2, 0.3, 0.01, 0.01, 0.001, law, 0.9, "ok"
+        )
+
+    laws = ("a", "b")
+    inn = [
+        Innovation(float(t), "w1", law, 0.1 * (t + 1) + (law == "b"), 1.0, 0.0, True)
+        for t in range(3)
+        for law in laws
+    ]
+    published = [estimate(0.0, "b"), estimate(1.0, "b"), estimate(2.0, "a")]
+    chosen = predicting_innovations(published, inn, laws)
+    # first measurement: the bank's first law; then the law published one step before
+    assert [i.friction_law for i in chosen] == ["a", "b", "b"]
+    assert predicting_innovations(published, inn[::2], ("a",)) == inn[::2]
+    with pytest.raises(ValueError, match="innovations"):
+        predicting_innovations(published, inn[:-1], laws)
+
+
+def test_grossly_wrong_noise_scores_worse_on_a_recording() -> None:
+    default = evaluated()
+    assert default["count"] == default["estimates"] > 1000
+    too_wide = evaluated(model_noise=0.2)  # 50x the default: sigma far too large
+    too_narrow = evaluated(
+        model_noise=1e-5, wheel_speed_noise=1e-4, vehicle_speed_noise=1e-4, brake_torque_noise=1.0
+    )
+    drifting = evaluated(parameter_drift=5.0)
+    print(
+        f"\n{RECORDING}: score default {default['score']:.3f} (mean NIS "
+        f"{default['mean_nis']:.3f}), model noise x50 {too_wide['score']:.3f} "
+        f"({too_wide['mean_nis']:.4f}), all noise /100 {too_narrow['score']:.3f} "
+        f"({too_narrow['mean_nis']:.0f}), drift x250 {drifting['score']:.3f}"
+    )
+    for wrong in (too_wide, too_narrow, drifting):
+        assert wrong["score"] > default["score"] + 1.0
+        assert wrong["consistency"] > default["consistency"]
+    assert too_wide["mean_nis"] < 0.01 and too_narrow["mean_nis"] > 100.0
+    assert default["truth"]["median_error_excited"] < 0.05  # truth.csv is beside the bag
+
+
+def test_auto_scores_one_innovation_per_measurement() -> None:
+    result = evaluate(BAGS / RECORDING, base_params(friction_law="auto"))
+    assert result["innovations"] == 2 * result["count"] == 2 * result["estimates"]
+    assert math.isfinite(result["score"])
+
+
+def test_evaluate_is_a_picklable_task_with_a_json_result() -> None:
+    assert pickle.loads(pickle.dumps(evaluate)) is evaluate
+    params = base_params()
+    assert pickle.loads(pickle.dumps(params)) == params
+    result = evaluated()
+    assert json.loads(json.dumps(result)) == result
+    assert evaluate(str(BAGS / RECORDING), params) == result  # str or Path, same numbers
+
+
+# --- the search space and the optimiser --------------------------------------------------
+
+
+def test_search_space_is_log_scaled_around_the_start_within_the_key_ranges() -> None:
+    space = search_space(
+        base_params(),
+        ["model_noise", "gate_probability", "change_detection_count", "parameter_drift"],
+    )
+    box = {row["key"]: row for row in space.describe()}
+    assert box["model_noise"]["lower"] == pytest.approx(4e-5)
+    assert box["model_noise"]["upper"] == pytest.approx(0.2)  # the key's maximum
+    assert box["gate_probability"]["lower"] == pytest.approx(0.9)
+    assert box["gate_probability"]["upper"] == pytest.approx(0.99999)
+    assert box["change_detection_count"]["lower"] == 1
+    assert box["change_detection_count"]["upper"] == 100
+    assert space.start() == {
+        "model_noise": 0.004,
+        "gate_probability": 0.999,
+        "change_detection_count": 3,
+        "parameter_drift": 0.02,
+    }
+    middle = space.candidate([0.5, 0.5, 0.5, 0.5])
+    assert middle["parameter_drift"] == pytest.approx(0.02, rel=0.01)  # box not cut
+    assert middle["model_noise"] == pytest.approx(math.sqrt(4e-5 * 0.2), rel=0.01)
+    assert middle["gate_probability"] == pytest.approx(0.999, abs=1e-5)
+    assert isinstance(middle["change_detection_count"], int)
+    assert np.allclose(space.unit(middle), 0.5, atol=0.01)
+    assert set(DEFAULT_KEYS) <= set(CANDIDATE_KEYS) and "stale_timeout" in CANDIDATE_KEYS
+    assert DEFAULT_KEYS == ("model_noise", "parameter_drift")
+
+
+@pytest.mark.parametrize(
+    ("keys", "match"),
+    [
+        (["shear_modulus"], "cannot tune"),
+        (["model_noise", "model_noise"], "repeated"),
+        ([], "no keys"),
+    ],
+)
+def test_search_space_refuses(keys: list[str], match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        search_space(base_params(), keys)
+
+
+def test_search_space_needs_a_positive_start() -> None:
+    with pytest.raises(ValueError, match="log scale"):
+        search_space(base_params(parameter_drift=0.0), ["parameter_drift"])
+
+
+def bowl(candidates: list[dict[str, Any]]) -> list[float]:
+    """A synthetic score with its minimum at model_noise 3e-4, parameter_drift 0.5."""
+    return [
+        math.log(c["model_noise"] / 3e-4) ** 2 + math.log(c["parameter_drift"] / 0.5) ** 2
+        for c in candidates
+    ]
+
+
+def run_search(seed: int) -> tuple[list[Any], list[int]]:
+    space = search_space(base_params(), ["model_noise", "parameter_drift"])
+    batches: list[int] = []
+
+    def score_batch(_round: int, batch: list[dict[str, Any]]) -> list[float]:
+        batches.append(len(batch))
+        return bowl(batch)
+
+    result = optimise(space, score_batch, candidates=8, rounds=2, seed=seed)
+    assert result.start.candidate == space.start() and result.start.index == 0
+    return list(result.trials), batches
+
+
+def test_optimiser_is_deterministic_for_a_seed_and_improves() -> None:
+    trials, batches = run_search(seed=7)
+    again, _ = run_search(seed=7)
+    other, _ = run_search(seed=8)
+    assert trials == again
+    assert [t.candidate for t in trials] != [t.candidate for t in other]
+    assert batches[0] == 9 and len(batches) == 3  # the start + 8, then 8 per round
+    best = min(trials, key=lambda t: t.score)
+    assert best.score < 0.1 * trials[0].score
+    assert {t.round for t in trials} == {0, 1, 2}
+    keys = [json.dumps(t.candidate, sort_keys=True) for t in trials]
+    assert len(set(keys)) == len(keys)  # every candidate scored once
+
+
+def test_tolerance_chooses_the_widest_setting_the_data_cannot_tell_from_the_best() -> None:
+    space = search_space(base_params(), ["model_noise", "parameter_drift"])
+    trials = (
+        Trial(0, 0, space.start(), 0.0),
+        Trial(1, 0, {"model_noise": 1e-4, "parameter_drift": 1e-3}, -1.0),
+        Trial(2, 1, {"model_noise": 3e-4, "parameter_drift": 8e-3}, -0.99),
+        Trial(3, 1, {"model_noise": 0.1, "parameter_drift": 1.0}, -0.5),
+        Trial(4, 1, {"model_noise": 0.1, "parameter_drift": 1.0}, math.nan),
+    )
+    assert SearchResult(trials, space, tolerance=0.0).chosen == trials[1]  # the best
+    widened = SearchResult(trials, space)  # default tolerance 0.02
+    assert widened.best == trials[1] and widened.chosen == trials[2]
+    assert SearchResult(trials, space, tolerance=10.0).chosen == trials[3]  # NaN never
+
+
+def test_proposals_stay_in_the_box_around_the_centre() -> None:
+    space = search_space(base_params(), ["model_noise", "parameter_drift"])
+    near = propose(space, 16, seed=0, round_index=1, centre=[0.95, 0.5], width=0.25)
+    units = np.array([space.unit(c) for c in near])
+    assert units[:, 0].min() >= 0.75 - 1e-3 and units[:, 0].max() <= 1.0
+    assert units[:, 1].min() >= 0.375 - 1e-3 and units[:, 1].max() <= 0.625 + 1e-3
+    assert propose(space, 5, seed=0, round_index=0) == propose(space, 5, seed=0, round_index=0)

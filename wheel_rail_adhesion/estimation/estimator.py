@@ -1,0 +1,458 @@
+"""The adhesion estimator: samples in, adhesion limits out — the one code path that the
+ROS node and the offline replay both drive, sample by sample.
+
+    Sample -> InputAligner -> MeasurementBuilder (per axle) -> LawBank (per axle) -> Estimate
+
+Per axle, every publish period (``publish_rate``) yields either an
+:class:`AdhesionEstimate` (the predicted adhesion limit with its sigma, the creepage where
+it occurs, the current creepage and adhesion, the active law and its probability) or an
+:class:`AxleStatus` saying why there is none (stale input, standstill, a gap).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+from wheel_rail_adhesion.config.keys import ESTIMATOR_KEYS
+from wheel_rail_adhesion.config.rig_sheet import RigParameters
+from wheel_rail_adhesion.estimation.alignment import AlignedSample, InputAligner
+from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
+from wheel_rail_adhesion.estimation.law_bank import LawBank
+from wheel_rail_adhesion.estimation.law_filter import FilterSettings
+from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
+from wheel_rail_adhesion.estimation.measurement import (
+    AdhesionMeasurement,
+    MeasurementBuilder,
+    MeasurementStatus,
+    SensorNoise,
+)
+from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate, AxleStatus, Output
+from wheel_rail_adhesion.estimation.samples import WHEEL_SPEED, Sample
+from wheel_rail_adhesion.physics.contact import (
+    KALKER_POISSON_RATIO,
+    STEEL_SHEAR_MODULUS,
+    ContactPatch,
+)
+from wheel_rail_adhesion.physics.effects import EFFECTS, frictional_power
+from wheel_rail_adhesion.physics.friction_laws import FRICTION_LAWS
+from wheel_rail_adhesion.physics.wheelset import Wheelset
+
+PRIOR_PREFIX = "prior."
+"""Params keys ``prior.<parameter>`` centre the law's prior (written by analyze)."""
+NO_EFFECT = "none"
+"""``effect`` value of the plain model."""
+AUTO = "auto"
+"""``friction_law`` value that runs the bank of :data:`AUTO_CANDIDATES`."""
+AUTO_CANDIDATES = ("polach_exponential", "rational")
+"""Laws of the automatic selection: the two families the review found to fit roller-rig
+data best (exponential, rational)."""
+
+EXCITATION_FRACTION = 0.5
+"""The limit counts as excited once |s| has reached this fraction of s_opt [-]."""
+EXTRAPOLATION_SPREAD = 0.5
+"""Std of the limit per unit of its extrapolation above the adhesion actually measured
+[-]: with 0.5 the 2-sigma band always reaches down to the demonstrated adhesion."""
+CREEPAGE_REACH_SPREAD = 0.15
+"""Relative std of the limit while the creepage has not reached s_opt at all [-]; it
+shrinks linearly to 0 as the largest creepage seen approaches s_opt."""
+LOW_CONFIDENCE = 0.1
+"""Relative sigma of the limit above which the estimate is flagged low-confidence [-]."""
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    """Estimator settings (the non-rig keys of ``config/adhesion_estimator.yaml``).
+
+    friction_law: registry name of the law, or "auto" for the bank.
+    publish_rate [Hz], derivative_window [s], min_vehicle_speed [m/s],
+    stale_timeout [s], alignment_delay [s]: see the config file.
+    slip_area_ratio: k_S/k_A [-], or None to estimate k_S separately.
+    shear_modulus [Pa], poisson_ratio [-]: the contact's elastic constants.
+    """
+
+    friction_law: str = "polach_exponential"
+    publish_rate: float = 50.0
+    derivative_window: float = 0.04
+    min_vehicle_speed: float = 1.0
+    stale_timeout: float = 0.3
+    alignment_delay: float = 0.15
+    slip_area_ratio: float | None = 1.0
+    shear_modulus: float = STEEL_SHEAR_MODULUS
+    poisson_ratio: float = KALKER_POISSON_RATIO
+    effect: str = NO_EFFECT
+    effect_parameters: Mapping[str, float] = field(default_factory=dict)
+    law_prior: Mapping[str, float] = field(default_factory=dict)
+    noise: SensorNoise = field(default_factory=SensorNoise)
+    filter: FilterSettings = field(default_factory=FilterSettings)
+
+    def __post_init__(self) -> None:
+        if self.friction_law != AUTO and self.friction_law not in FRICTION_LAWS:
+            known = ", ".join([AUTO, *sorted(FRICTION_LAWS)])
+            raise ValueError(f"unknown friction_law {self.friction_law!r}; known: {known}")
+        if self.effect != NO_EFFECT and self.effect not in EFFECTS:
+            known = ", ".join([NO_EFFECT, *EFFECTS])
+            raise ValueError(f"unknown effect {self.effect!r}; known: {known}")
+        if self.effect != NO_EFFECT:
+            effect = EFFECTS[self.effect]
+            missing = [k for k in effect.keys if k not in self.effect_parameters]
+            if missing:
+                raise ValueError(f"effect {self.effect} needs {', '.join(missing)}")
+            for p in (*effect.parameters, *effect.fixed):
+                p.check(self.effect_parameters[p.name])
+
+    @property
+    def wheel_speed_delay(self) -> float:
+        """Lag of the wheel-speed channel [s] (the sensor_delay effect), else 0."""
+        return float(self.effect_parameters.get("wheel_speed_delay", 0.0))
+
+    def to_params(self) -> dict[str, Any]:
+        """The flat parameter mapping :meth:`from_params` reads (ROS params file keys)."""
+        params: dict[str, Any] = {
+            f.name: getattr(self, f.name) for f in fields(self) if f.name not in _NESTED
+        }
+        params |= dict(self.effect_parameters)
+        params |= {f"{PRIOR_PREFIX}{k}": v for k, v in self.law_prior.items()}
+        if params["slip_area_ratio"] is None:
+            params["slip_area_ratio"] = 0.0
+        params |= {f"{f.name}_noise": getattr(self.noise, f.name) for f in fields(SensorNoise)}
+        params |= {f.name: getattr(self.filter, f.name) for f in fields(FilterSettings)}
+        return params
+
+    def prior_keys(self) -> list[str]:
+        """``prior.<parameter>`` keys of the laws this configuration runs (NaN = unset)."""
+        names = {p.name for law in self.laws for p in FRICTION_LAWS[law].parameters}
+        return sorted(f"{PRIOR_PREFIX}{n}" for n in names | {"k_A", "k_S"})
+
+    @property
+    def laws(self) -> tuple[str, ...]:
+        """The laws the bank runs."""
+        return AUTO_CANDIDATES if self.friction_law == AUTO else (self.friction_law,)
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> EstimatorConfig:
+        """Build from a flat parameter mapping; rig keys and unknown keys are ignored.
+
+        Noise keys: wheel_speed_noise [rad/s], vehicle_speed_noise [m/s],
+        brake_torque_noise [N m]; filter keys: the fields of FilterSettings.
+        """
+        top = {f.name for f in fields(cls)} - _NESTED
+        kwargs: dict[str, Any] = {k: params[k] for k in top if k in params}
+        effect = params.get("effect", NO_EFFECT)
+        wanted = _effect_keys(effect) if effect in EFFECTS else set()
+        kwargs["effect_parameters"] = {k: float(params[k]) for k in wanted if k in params}
+        kwargs["law_prior"] = {
+            k[len(PRIOR_PREFIX) :]: float(v)
+            for k, v in params.items()
+            if k.startswith(PRIOR_PREFIX) and math.isfinite(float(v))
+        }
+        if kwargs.get("slip_area_ratio") is not None and kwargs["slip_area_ratio"] <= 0:
+            kwargs["slip_area_ratio"] = None  # a ROS double cannot be None: <= 0 means "free"
+        noise = {
+            f.name: float(params[f"{f.name}_noise"])
+            for f in fields(SensorNoise)
+            if f"{f.name}_noise" in params
+        }
+        settings = {f.name: params[f.name] for f in fields(FilterSettings) if f.name in params}
+        try:
+            return cls(**kwargs, noise=SensorNoise(**noise), filter=FilterSettings(**settings))
+        except TypeError as err:
+            raise ValueError(f"estimator parameters: {err}") from None
+
+
+@dataclass(frozen=True, slots=True)
+class Innovation:
+    """One filter's innovation at a measurement: y = mu_meas - mu_predicted [-] (the
+    one-step-ahead prediction error), its variance S, NIS = y^2/S, and whether the gate
+    accepted it. Recorded when the estimator is built with ``record_innovations``: the
+    truth-free score of :mod:`wheel_rail_adhesion.tuning.score`."""
+
+    stamp: float
+    axle: str
+    friction_law: str
+    innovation: float
+    innovation_var: float
+    nis: float
+    accepted: bool
+
+
+_TUNING_KEYS = frozenset(k.name for k in ESTIMATOR_KEYS if k.runtime)
+
+
+_NESTED = frozenset({"noise", "filter", "effect_parameters", "law_prior"})
+
+
+def _effect_keys(effect: str) -> set[str]:
+    """Params keys of one effect (the node declares every effect's keys; only the active
+    effect's belong to the configuration)."""
+    return set(EFFECTS[effect].keys)
+
+
+def make_aligner(rig: RigParameters, config: EstimatorConfig) -> InputAligner:
+    """The input aligner of ``rig``'s axles with the configured timing."""
+    return InputAligner(
+        rig.axles, alignment_delay=config.alignment_delay, stale_timeout=config.stale_timeout
+    )
+
+
+def make_measurement_builder(
+    axle: str, rig: RigParameters, config: EstimatorConfig
+) -> MeasurementBuilder:
+    """The measurement builder of one axle: the wheelset of ``rig``, the configured rates."""
+    wheelset = Wheelset(rig.wheel_radius, rig.wheel_inertia, rig.normal_load, rig.contacts_per_axle)
+    return MeasurementBuilder(
+        axle,
+        wheelset,
+        publish_rate=config.publish_rate,
+        derivative_window=config.derivative_window,
+        min_vehicle_speed=config.min_vehicle_speed,
+        noise=config.noise,
+    )
+
+
+def make_contact(rig: RigParameters, config: EstimatorConfig) -> ContactPatch:
+    """The contact patch of the rig sheet with the configured elastic constants."""
+    return ContactPatch(
+        rig.contact_semi_axis_a,
+        rig.contact_semi_axis_b,
+        rig.normal_load,
+        shear_modulus=config.shear_modulus,
+        poisson_ratio=config.poisson_ratio,
+    )
+
+
+class _Axle:
+    """Measurement builder and law bank of one wheelset."""
+
+    def __init__(self, name: str, rig: RigParameters, config: EstimatorConfig) -> None:
+        self.builder = make_measurement_builder(name, rig, config)
+        contact = make_contact(rig, config)
+        curves = [
+            CreepCurve(law, contact, slip_area_ratio=config.slip_area_ratio, prior=config.law_prior)
+            for law in config.laws
+        ]
+        self.bank = LawBank(curves, config.filter)
+        self.innovations: list[Innovation] | None = None
+        self.normal_load = rig.normal_load
+        effect = EFFECTS.get(config.effect)
+        self.effect = effect if effect is not None and effect.changes_prediction else None
+        self.effect_parameters = dict(config.effect_parameters)
+        self._forget_peaks()
+        self._reset_effect()
+
+    def _reset_effect(self) -> None:
+        self._effect_state = (
+            self.effect.initial_state(self.effect_parameters) if self.effect else 0.0
+        )
+        self._effect_stamp: float | None = None
+
+    def _forget_peaks(self) -> None:
+        self.peak_creepage_seen = 0.0
+        self.adhesion_demonstrated = 0.0
+
+    def reset(self) -> None:
+        self.builder.reset()
+        self.bank.reset()
+        self._forget_peaks()
+        self._reset_effect()
+
+    def retune(self, config: EstimatorConfig) -> None:
+        self.builder.noise = config.noise
+        for f in self.bank.filters:
+            f.retune(config.filter)
+
+    def _apply_effect(self, m: AdhesionMeasurement) -> tuple[AdhesionMeasurement, float, float]:
+        """Step the effect's state with the measured drivers: (measurement with the
+        creepage the contact sees, creepage shift, friction scale)."""
+        if self.effect is None:
+            return m, 0.0, 1.0
+        dt = 0.0 if self._effect_stamp is None else max(m.stamp - self._effect_stamp, 0.0)
+        self._effect_stamp = m.stamp
+        power = float(frictional_power(m.adhesion, self.normal_load, m.creepage, m.vehicle_speed))
+        self._effect_state, shift, scale = self.effect.step(
+            self.effect_parameters, self._effect_state, dt, power=power, speed=m.vehicle_speed
+        )
+        return replace(m, creepage=m.creepage + shift), shift, scale
+
+    def estimate(self, measured: AdhesionMeasurement) -> AdhesionEstimate:
+        m, shift, scale = self._apply_effect(measured)
+        steps = self.bank.update(m, scale)
+        if self.innovations is not None:
+            self.innovations.extend(
+                Innovation(m.stamp, m.axle, name, s.innovation, s.innovation_var, s.nis, s.accepted)
+                for name, s in zip(self.bank.names, steps, strict=True)
+            )
+        surface_change = any(s.surface_change for s in steps)
+        if surface_change:
+            self._forget_peaks()
+        self.peak_creepage_seen = max(self.peak_creepage_seen, abs(m.creepage))
+        if any(s.accepted for s in steps):  # lower bound of what the rails did transmit
+            shown = abs(m.adhesion) - 2.0 * math.sqrt(m.adhesion_var)
+            self.adhesion_demonstrated = max(self.adhesion_demonstrated, shown)
+        bank = self.bank.limit(m.vehicle_speed, scale)
+        lim = self._with_extrapolation(bank.limit)
+        if self.peak_creepage_seen < EXCITATION_FRACTION * lim.optimal_creepage:
+            status = "not_excited"
+        elif lim.adhesion_limit_std > LOW_CONFIDENCE * abs(lim.adhesion_limit):
+            status = "low_confidence"
+        else:
+            status = "ok"
+        return AdhesionEstimate(
+            m.stamp,
+            m.axle,
+            m.vehicle_speed,
+            measured.creepage,
+            m.adhesion,
+            lim.adhesion_limit,
+            lim.adhesion_limit_std,
+            lim.optimal_creepage - shift,
+            lim.optimal_creepage_std,
+            bank.friction_law,
+            bank.law_probability,
+            status,
+            surface_change,
+        )
+
+    def _with_extrapolation(self, lim: LimitEstimate) -> LimitEstimate:
+        """Widen sigma by what the model extrapolates: the part of the limit above the
+        adhesion the rails have demonstrated since the last surface change, and the share
+        of the way to s_opt the creepage has not yet travelled. The data bound the peak from
+        below; beyond, only the model speaks, and with few points on the lower branch the
+        filter's covariance alone claims more than the data hold."""
+        gap = max(abs(lim.adhesion_limit) - self.adhesion_demonstrated, 0.0)
+        s_opt = max(abs(lim.optimal_creepage), 1e-9)
+        reach = min(max(1.0 - self.peak_creepage_seen / s_opt, 0.0), 1.0)
+        std = math.sqrt(
+            lim.adhesion_limit_std**2
+            + (EXTRAPOLATION_SPREAD * gap) ** 2
+            + (CREEPAGE_REACH_SPREAD * reach * lim.adhesion_limit) ** 2
+        )
+        return LimitEstimate(
+            lim.adhesion_limit, std, lim.optimal_creepage, lim.optimal_creepage_std
+        )
+
+
+class AdhesionEstimator:
+    """Estimator for every axle of a rig (see module docstring).
+
+    ``counters`` counts, per reason, the samples refused ('non_finite', 'unknown_axle',
+    'out_of_order', 'duplicate_stamp', 'spike', ...), the outputs made and the changes of
+    surface detected ('surface_changes').
+    """
+
+    def __init__(
+        self,
+        rig: RigParameters,
+        config: EstimatorConfig | None = None,
+        *,
+        record_innovations: bool = False,
+    ) -> None:
+        self.rig = rig
+        self.config = config = config or EstimatorConfig()
+        self.aligner = make_aligner(rig, config)
+        self._wheel_speed_delay = config.wheel_speed_delay
+        self.axles = {name: _Axle(name, rig, config) for name in rig.axles}
+        self.innovations: list[Innovation] | None = [] if record_innovations else None
+        for axle in self.axles.values():
+            axle.innovations = self.innovations
+        self.counters: Counter[str] = Counter()
+        self.last_rejection: str | None = None
+
+    def reset(self) -> None:
+        """Forget all state (the node calls this on a backward jump of the clock)."""
+        self.aligner.reset()
+        for axle in self.axles.values():
+            axle.reset()
+        self.counters["resets"] += 1
+
+    def retune(self, params: Mapping[str, Any]) -> None:
+        """Apply new noise / filter keys (the runtime tuning keys) keeping all state.
+
+        Structural keys (law, rates, windows, contact) need a new estimator.
+        """
+        config = EstimatorConfig.from_params(self.config.to_params() | dict(params))
+        old, new = self.config.to_params(), config.to_params()
+        structural = {k for k, v in new.items() if k not in _TUNING_KEYS and v != old[k]}
+        if structural:
+            raise ValueError(f"cannot change {', '.join(sorted(structural))} while running")
+        for axle in self.axles.values():
+            axle.retune(config)
+        self.config = config
+
+    def add(self, sample: Sample) -> list[Output]:
+        """Take one sample; return the estimates and statuses it completes."""
+        return self._process(self._align(sample))
+
+    def flush(self) -> list[Output]:
+        """Process what the aligner still holds (end of a recording)."""
+        return self._process(self.aligner.flush())
+
+    def measurements(self, samples: Iterable[Sample], axle: str) -> Iterator[AdhesionMeasurement]:
+        """The measurements of ``axle`` that :meth:`add` and :meth:`flush` would hand its
+        filters over ``samples``: the estimator's own path up to the filters (sensor delay,
+        alignment, restarts, spike rejection), for the offline analyser."""
+        if axle not in self.axles:
+            raise ValueError(f"unknown axle {axle!r}; the rig has {', '.join(self.axles)}")
+        for sample in samples:
+            yield from self._measurements_of(axle, self._align(sample))
+        yield from self._measurements_of(axle, self.aligner.flush())
+
+    def _align(self, sample: Sample) -> Sequence[AlignedSample]:
+        """The aligned samples ``sample`` completes; a refused one is counted instead."""
+        delay = self._wheel_speed_delay
+        if delay and sample.channel == WHEEL_SPEED:  # the stamp describes stamp - delay
+            sample = replace(sample, stamp=sample.stamp - delay)
+        result = self.aligner.add(sample)
+        if result.reset:
+            for axle in self.axles.values():
+                axle.reset()
+            self.counters["time_jumps"] += 1
+        if result.rejected is not None:
+            self.counters[result.rejected] += 1
+            self.last_rejection = f"{result.rejected}: {sample.channel} {sample.axle or ''}"
+            return ()
+        return result.aligned
+
+    def stale_axles(self) -> list[AxleStatus]:
+        """Axles whose wheel speed has stopped while other data go on (data clock)."""
+        clock = self.aligner.clock
+        out = []
+        for name in self.axles:
+            last = self.aligner.last_wheel_speed_stamp(name)
+            if math.isfinite(clock) and clock - last > self.config.stale_timeout:
+                out.append(AxleStatus(clock, name, "stale", (WHEEL_SPEED,)))
+        return out
+
+    def _process(self, aligned: Sequence[AlignedSample]) -> list[Output]:
+        out: list[Output] = []
+        for a in aligned:
+            m = self._measure(a)
+            if isinstance(m, AdhesionMeasurement):
+                estimate = self.axles[a.axle].estimate(m)
+                out.append(estimate)
+                self.counters["estimates"] += 1
+                if estimate.surface_change:
+                    self.counters["surface_changes"] += 1
+            elif isinstance(m, MeasurementStatus):
+                out.append(m)
+                self.counters[m.reason] += 1
+        return out
+
+    def _measurements_of(
+        self, axle: str, aligned: Sequence[AlignedSample]
+    ) -> Iterator[AdhesionMeasurement]:
+        for a in aligned:
+            if a.axle == axle and isinstance(m := self._measure(a), AdhesionMeasurement):
+                yield m
+
+    def _measure(self, a: AlignedSample) -> AdhesionMeasurement | MeasurementStatus | None:
+        """The axle's measurement builder on one aligned sample, its spikes counted."""
+        builder = self.axles[a.axle].builder
+        spikes = builder.rejected_spikes
+        m = builder.add(a)
+        if builder.rejected_spikes > spikes:
+            self.counters["spike"] += 1
+        return m

@@ -1,0 +1,379 @@
+"""The ``adhesion_estimator`` ROS 2 node: topics in, the estimator core, topics out.
+
+    adhesion_estimator --ros-args --params-file <recording>/rig.yaml [-p use_sim_time:=true]
+
+A thin door onto :class:`~wheel_rail_adhesion.estimation.estimator.AdhesionEstimator` —
+the same object
+the offline replay drives — with message conversion in :mod:`wheel_rail_adhesion.bag.messages`.
+
+Inputs (relative names, remappable): ``wheel_speed`` and ``brake_torque``
+(``sensor_msgs/JointState``), ``vehicle_speed`` (``geometry_msgs/TwistStamped``), with
+sensor-data QoS, or reliable keep-last 1000 when ``reliable_inputs`` is true (tests, bag
+playback). Outputs: every estimate at once on ``adhesion_limit`` (``Vector3Stamped``,
+``mu_max = msg.vector.x``) and ``adhesion_estimate`` (``DiagnosticArray``), stamped with the
+input (sensor) time; ``/diagnostics`` per axle every ``diagnostics_period``. Each is
+published as the bytes :func:`~wheel_rail_adhesion.bag.messages.serialize` makes — the
+bytes the replay writes into its bag.
+
+Parameters are declared from :mod:`wheel_rail_adhesion.config.keys`: the rig keys are
+read-only and required (a rig sheet such as a recording's ``rig.yaml``); of the estimator
+keys, the ``runtime`` ones may be set while running (validated, then applied with
+``AdhesionEstimator.retune``), the others are read-only.
+
+The node never dies on a bad message: an exception while handling one message is caught,
+logged (throttled), counted and reported on ``/diagnostics``. All callbacks run in the
+node's default (mutually exclusive) callback group, so the estimator needs no lock.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections import Counter
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import TwistStamped, Vector3Stamped
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
+from rclpy.clock import ClockChange, JumpThreshold, TimeJump
+from rclpy.duration import Duration
+from rclpy.exceptions import ParameterException, ParameterUninitializedException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.time import Time
+from sensor_msgs.msg import JointState
+
+from wheel_rail_adhesion.bag.messages import (
+    DIAGNOSTICS_TOPIC,
+    ESTIMATE_TOPIC,
+    INPUT_TOPICS,
+    LIMIT_TOPIC,
+    DiagnosticsReporter,
+    MessageError,
+    output_messages,
+    sample_from_twist,
+    samples_from_joint_state,
+    serialize,
+)
+from wheel_rail_adhesion.config.keys import (
+    ESTIMATOR_KEYS,
+    RIG_KEY_DESCRIPTIONS,
+    ConfigKey,
+    check_value,
+    invalid_values,
+)
+from wheel_rail_adhesion.config.rig_sheet import DEFAULT_NODE_NAME, RigParameters
+from wheel_rail_adhesion.estimation.alignment import BACKWARD_JUMP
+from wheel_rail_adhesion.estimation.estimator import (
+    AdhesionEstimate,
+    AdhesionEstimator,
+    EstimatorConfig,
+    Output,
+)
+from wheel_rail_adhesion.estimation.samples import (
+    BRAKE_TORQUE,
+    CHANNELS,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+    Sample,
+)
+
+NODE_NAME = DEFAULT_NODE_NAME
+RELIABLE_INPUT_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=1000
+)
+"""Inputs with ``reliable_inputs``: nothing lost while a test or ``ros2 bag play`` bursts."""
+OUTPUT_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=100
+)
+"""Outputs: reliable, deep enough for the burst of estimates after a delayed input."""
+CLOCK_JUMP_BACK = BACKWARD_JUMP
+"""A backward jump of the node clock by more than this [s] (a looping bag under
+use_sim_time) resets the estimator; the same threshold the aligner applies to stamps."""
+LOG_THROTTLE = 5.0
+"""At most one log line per this many seconds [s] for the per-message problems."""
+
+_EXTRA_PARAMETERS = (
+    ConfigKey(
+        "reliable_inputs",
+        False,
+        "-",
+        "reliable keep-last 1000 input QoS instead of sensor-data QoS (tests, bags)",
+    ),
+    ConfigKey("diagnostics_period", 1.0, "s", "period of the /diagnostics reports", 0.05, 60.0),
+)
+"""Parameters of the node itself (read-only), declared like the config keys."""
+
+_TYPE_OF = {
+    bool: Parameter.Type.BOOL,
+    int: Parameter.Type.INTEGER,
+    float: Parameter.Type.DOUBLE,
+    str: Parameter.Type.STRING,
+    list: Parameter.Type.STRING_ARRAY,
+}
+
+
+class NodeConfigurationError(ValueError):
+    """The node's parameters cannot make an estimator; the text says which and why."""
+
+
+def descriptor_of(key: ConfigKey) -> tuple[Parameter.Type, ParameterDescriptor]:
+    """ROS type and descriptor of ``key``: description with unit, range, read-only."""
+    kind = _TYPE_OF[type(key.default)]
+    descriptor = ParameterDescriptor(
+        description=f"{key.description} [{key.unit}]", read_only=not key.runtime
+    )
+    if key.minimum is not None and key.maximum is not None:
+        if kind == Parameter.Type.INTEGER:
+            descriptor.integer_range = [
+                IntegerRange(from_value=int(key.minimum), to_value=int(key.maximum), step=1)
+            ]
+        elif kind == Parameter.Type.DOUBLE:
+            descriptor.floating_point_range = [
+                FloatingPointRange(
+                    from_value=float(key.minimum), to_value=float(key.maximum), step=0.0
+                )
+            ]
+    return kind, descriptor
+
+
+class AdhesionEstimatorNode(Node):
+    """ROS 2 door onto the estimator (see module docstring)."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, **kwargs)
+        rig, config = self._declare_parameters()
+        self.estimator = AdhesionEstimator(rig, config)
+        self.reporter = DiagnosticsReporter(self.get_name(), rig.axles)
+        self.errors: Counter[str] = Counter()  # ros_messages.NODE_ERRORS
+        self.last_error: str | None = None
+        self._last_receive: dict[str, Time] = {}
+
+        inputs_qos = (
+            RELIABLE_INPUT_QOS
+            if self.get_parameter("reliable_inputs").value
+            else qos_profile_sensor_data
+        )
+        self._output_pubs = {
+            LIMIT_TOPIC: self.create_publisher(Vector3Stamped, LIMIT_TOPIC, OUTPUT_QOS),
+            ESTIMATE_TOPIC: self.create_publisher(DiagnosticArray, ESTIMATE_TOPIC, OUTPUT_QOS),
+        }
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        self._inputs = [
+            self.create_subscription(
+                JointState,
+                INPUT_TOPICS[WHEEL_SPEED],
+                self._handler(WHEEL_SPEED, lambda m: samples_from_joint_state(m, WHEEL_SPEED)),
+                inputs_qos,
+            ),
+            self.create_subscription(
+                TwistStamped,
+                INPUT_TOPICS[VEHICLE_SPEED],
+                self._handler(VEHICLE_SPEED, lambda m: [sample_from_twist(m)]),
+                inputs_qos,
+            ),
+            self.create_subscription(
+                JointState,
+                INPUT_TOPICS[BRAKE_TORQUE],
+                self._handler(BRAKE_TORQUE, lambda m: samples_from_joint_state(m, BRAKE_TORQUE)),
+                inputs_qos,
+            ),
+        ]
+        self._timer = self.create_timer(
+            self.get_parameter("diagnostics_period").value, self._publish_diagnostics
+        )
+        self._jump_handle = self.get_clock().create_jump_callback(
+            JumpThreshold(
+                min_forward=None,
+                min_backward=Duration(seconds=-CLOCK_JUMP_BACK),
+                on_clock_change=True,
+            ),
+            post_callback=self._on_time_jump,
+        )
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.get_logger().info(
+            f"estimating axles {', '.join(rig.axles)} with {config.friction_law}; inputs "
+            f"{'reliable' if inputs_qos is RELIABLE_INPUT_QOS else 'sensor-data'} QoS"
+        )
+
+    # -- parameters ---------------------------------------------------------------------
+    def _declare_parameters(self) -> tuple[RigParameters, EstimatorConfig]:
+        """Declare every key; build the rig and the configuration from their values."""
+        for key in RIG_KEY_DESCRIPTIONS:  # required: typed but without a default
+            self.declare_parameter(key.name, *descriptor_of(key))
+        for key in (*ESTIMATOR_KEYS, *_EXTRA_PARAMETERS):
+            self.declare_parameter(key.name, key.default, descriptor_of(key)[1])
+
+        values: dict[str, Any] = {}
+        law = self.get_parameter("friction_law").value
+        try:  # prior centres of the law's parameters (model.yaml from analyze); NaN = unset
+            prior_keys = EstimatorConfig(friction_law=law).prior_keys()
+        except ValueError as err:
+            raise NodeConfigurationError(str(err)) from None
+        for name in prior_keys:
+            self.declare_parameter(
+                name,
+                float("nan"),
+                ParameterDescriptor(
+                    description="prior centre of a law parameter (written by analyze)",
+                    read_only=True,
+                ),
+            )
+            values[name] = self.get_parameter(name).value
+        missing = []
+        for key in (*RIG_KEY_DESCRIPTIONS, *ESTIMATOR_KEYS):
+            try:
+                values[key.name] = self.get_parameter(key.name).value
+            except ParameterUninitializedException:
+                missing.append(key.name)
+        if invalid := invalid_values(values):  # ranges rclpy cannot hold (one-sided ones)
+            raise NodeConfigurationError("; ".join(invalid))
+        if missing:
+            raise NodeConfigurationError(
+                f"rig parameter(s) {', '.join(missing)} not set; pass the rig sheet, e.g. "
+                "--ros-args --params-file <recording>/rig.yaml"
+            )
+        unknown = sorted(
+            name
+            for name in getattr(self, "_parameter_overrides", {})  # rclpy has no public API
+            if not self.has_parameter(name) and not name.startswith("qos_overrides.")
+        )
+        if unknown:
+            self.get_logger().warning(f"ignoring unknown parameter(s): {', '.join(unknown)}")
+        try:
+            return RigParameters.from_params(values), EstimatorConfig.from_params(values)
+        except ValueError as err:
+            raise NodeConfigurationError(str(err)) from None
+
+    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        """Validate runtime tuning keys and apply them to the running estimator.
+
+        rclpy has already refused read-only keys, wrong types and values out of range.
+        """
+        runtime = {k.name: k for k in ESTIMATOR_KEYS if k.runtime}
+        tuning = {}
+        for p in parameters:
+            if p.name in runtime:
+                reason = check_value(runtime[p.name], p.value)
+                if reason is not None:
+                    return SetParametersResult(successful=False, reason=reason)
+                tuning[p.name] = p.value
+        if tuning:
+            try:
+                self.estimator.retune(tuning)
+            except ValueError as err:
+                return SetParametersResult(successful=False, reason=str(err))
+            self.get_logger().info(f"retuned: {tuning}")
+        return SetParametersResult(successful=True)
+
+    # -- inputs -------------------------------------------------------------------------
+    def _handler(
+        self, channel: str, convert: Callable[[Any], Sequence[Sample]]
+    ) -> Callable[[Any], None]:
+        """Subscription callback for ``channel``: convert, estimate, publish; never raise."""
+
+        def on_message(msg: Any) -> None:
+            now = self.get_clock().now()
+            if now.nanoseconds > 0:  # sim time before the first /clock reads 0: no receipt
+                self._last_receive[channel] = now
+            try:
+                for sample in convert(msg):
+                    self._publish(self.estimator.add(sample))
+            except MessageError as err:
+                self._refuse("malformed_message", str(err))
+            except Exception as err:  # the node outlives any single bad message
+                self._refuse("callback_error", f"{channel}: {type(err).__name__}: {err}")
+
+        return on_message
+
+    def _refuse(self, reason: str, text: str) -> None:
+        self.errors[reason] += 1
+        self.last_error = f"{reason}: {text}"
+        self.get_logger().warning(
+            f"{self.last_error} ({self.errors[reason]} so far)",
+            throttle_duration_sec=LOG_THROTTLE,
+        )
+
+    def _publish(self, outputs: list[Output]) -> None:
+        """Publish each estimate at once on both output topics."""
+        for out in outputs:
+            if isinstance(out, AdhesionEstimate):
+                for topic, raw in output_messages(out):
+                    self._output_pubs[topic].publish(raw)
+        self.reporter.observe(outputs)
+
+    # -- time ---------------------------------------------------------------------------
+    def _on_time_jump(self, jump: TimeJump) -> None:
+        """Time went back (a looping bag) or the time source changed: start afresh."""
+        self._last_receive.clear()
+        if jump.clock_change in (ClockChange.ROS_TIME_ACTIVATED, ClockChange.ROS_TIME_DEACTIVATED):
+            return
+        self.estimator.reset()
+        self.reporter.forget()
+        self.get_logger().info(
+            f"clock jumped back by {-jump.delta.nanoseconds / 1e9:.3f} s: estimator reset"
+        )
+
+    def _publish_diagnostics(self) -> None:
+        """Per-axle /diagnostics: stale axles on the data clock, silent inputs on the node
+        clock (not judged before the first /clock message, when sim time still reads 0)."""
+        try:
+            now = self.get_clock().now()
+            errors, waiting = [], []
+            if now.nanoseconds > 0:
+                timeout = self.estimator.config.stale_timeout
+                for channel in CHANNELS:
+                    last = self._last_receive.get(channel)
+                    if last is None:
+                        waiting.append(channel)
+                    elif (age := (now - last).nanoseconds / 1e9) > timeout:
+                        errors.append(f"no {channel} input for {age:.1f} s")
+            warnings = [f"waiting for first input on {', '.join(waiting)}"] if waiting else []
+            report = self.reporter.report(
+                now.nanoseconds / 1e9,
+                counters=self.estimator.counters + self.errors,
+                last_rejection=self.estimator.last_rejection,
+                last_error=self.last_error,
+                stale=self.estimator.stale_axles(),
+                input_errors=errors,
+                input_warnings=warnings,
+            )
+            self._diagnostics_pub.publish(serialize(report))
+        except Exception as err:  # a report must not take the node down either
+            self._refuse("callback_error", f"diagnostics: {type(err).__name__}: {err}")
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``adhesion_estimator``: init, spin until shutdown, clean up."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = AdhesionEstimatorNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RuntimeError:
+        # Ctrl-C can shut the context down while the executor takes a message; rclpy then
+        # raises from the take ("Unable to convert call argument"). Only then is it noise.
+        if rclpy.ok():
+            raise
+    except (NodeConfigurationError, ParameterException) as err:
+        print(f"{NODE_NAME}: error: {' '.join(str(err).split())}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

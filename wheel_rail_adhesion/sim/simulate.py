@@ -1,0 +1,208 @@
+"""Write a simulated roller-rig test as a recording folder, and its command-line door.
+
+``simulate_to_bag`` runs a named scenario (:mod:`wheel_rail_adhesion.sim.scenarios`) through the
+simulator (:mod:`wheel_rail_adhesion.sim.simulator`) and writes what the recording contract
+(bag-format.md) asks:
+
+- a rosbag2 folder (MCAP by default, through :func:`~wheel_rail_adhesion.bag.reader.write_bag`)
+  with ``/wheel_speed`` and ``/brake_torque`` (``sensor_msgs/msg/JointState``: ``name`` =
+  [axle], ``velocity`` = [omega] rad/s or ``effort`` = [T_b] N m) and ``/vehicle_speed``
+  (``geometry_msgs/msg/TwistStamped``, ``twist.linear.x`` m/s); ``header.stamp`` is the
+  sensor time, the bag time the (later, jittered) receive time; ``frame_id`` the axle name,
+  as in the bundled recordings;
+- ``rig.yaml``: the declared rig sheet as a ROS 2 params file for ``adhesion_estimator``
+  (only the rig keys - a simulated effect is never declared);
+- ``truth.csv``: the truth columns of the simulator.
+
+``add_simulate_parser`` registers ``wheel-rail-adhesion simulate`` on a sub-parser set.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import yaml
+
+from wheel_rail_adhesion.bag.reader import (
+    DEFAULT_TOPICS,
+    EXPECTED_TYPES,
+    RIG_FILE_NAME,
+    joint_state_message,
+    ros2_typestore,
+    twist_stamped_message,
+    write_bag,
+)
+from wheel_rail_adhesion.bag.truth import TRUTH_FILE_NAME
+from wheel_rail_adhesion.config.rig_sheet import RigParameters, params_file_text
+from wheel_rail_adhesion.estimation.samples import (
+    BRAKE_TORQUE,
+    CHANNELS,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+)
+from wheel_rail_adhesion.sim.scenarios import SCENARIOS, apply_overrides, get_scenario
+from wheel_rail_adhesion.sim.simulator import TRUTH_COLUMNS, SimulationResult, simulate
+
+
+def simulate_to_bag(
+    scenario_name: str,
+    out: str | Path,
+    *,
+    seed: int | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    storage: Literal["mcap", "sqlite3"] = "mcap",
+) -> Path:
+    """Simulate ``scenario_name`` and write the recording folder ``out``; return its path.
+
+    ``seed`` replaces the scenario's seed, ``overrides`` its settings by dotted path
+    (:func:`~wheel_rail_adhesion.sim.scenarios.apply_overrides`, e.g. ``{"duration": 6.0}``).
+
+    Raises:
+        ValueError: unknown scenario or override, or a rig sheet with other than one axle.
+        FileExistsError: ``out`` exists already (recordings are never overwritten).
+    """
+    target = Path(out)
+    if target.exists():
+        raise FileExistsError(f"{target}: exists already; choose a new recording folder")
+    config = apply_overrides(get_scenario(scenario_name).config, overrides)
+    if len(config.rig.axles) != 1:
+        raise ValueError(
+            f"the simulator models one braked wheelset; the rig sheet names "
+            f"{len(config.rig.axles)} axles"
+        )
+    result = simulate(config, seed=seed)
+    write_bag(target, recording_messages(result, axle=config.rig.axles[0]), storage=storage)
+    write_rig_sheet(target / RIG_FILE_NAME, config.rig)
+    write_truth(target / TRUTH_FILE_NAME, result.truth)
+    return target
+
+
+def recording_messages(
+    result: SimulationResult, *, axle: str
+) -> list[tuple[str, str, int, object]]:
+    """The result's sensor messages as ``(topic, msgtype, receive_ns, message)``, in
+    receive-time order (as ``ros2 bag record`` stores them)."""
+    store = ros2_typestore()
+    clock_ns = round(result.clock_start * 1e9)
+    rows: list[tuple[int, str, str, object]] = []
+    for channel in CHANNELS:
+        record = result.channels[channel]
+        stamps = clock_ns + np.round(record.stamp * 1e9).astype(np.int64)
+        receive = clock_ns + np.round(record.receive * 1e9).astype(np.int64)
+        topic, msgtype = DEFAULT_TOPICS[channel], EXPECTED_TYPES[channel]
+        for stamp_ns, receive_ns, value in zip(stamps, receive, record.value, strict=True):
+            message = _message(channel, int(stamp_ns), float(value), axle, store)
+            rows.append((int(receive_ns), topic, msgtype, message))
+    rows.sort(key=lambda row: row[0])
+    return [(topic, msgtype, receive_ns, message) for receive_ns, topic, msgtype, message in rows]
+
+
+def _message(channel: str, stamp_ns: int, value: float, axle: str, store: Any) -> object:
+    if channel == WHEEL_SPEED:
+        return joint_state_message(
+            stamp_ns=stamp_ns, names=[axle], velocity=[value], frame_id=axle, typestore=store
+        )
+    if channel == BRAKE_TORQUE:
+        return joint_state_message(
+            stamp_ns=stamp_ns, names=[axle], effort=[value], frame_id=axle, typestore=store
+        )
+    if channel == VEHICLE_SPEED:
+        return twist_stamped_message(
+            stamp_ns=stamp_ns, linear_x=value, frame_id=axle, typestore=store
+        )
+    raise ValueError(f"unknown channel {channel!r}")
+
+
+def write_rig_sheet(path: Path, rig: RigParameters) -> None:
+    """``rig`` as a ROS 2 params file: ``adhesion_estimator: ros__parameters:`` with the rig
+    keys of bag-format.md, nothing else."""
+    text = params_file_text(
+        rig.to_params(), comments=["roller-rig parameter sheet for this recording"]
+    )
+    path.write_text(text, encoding="utf-8")
+
+
+def write_truth(path: Path, truth: Mapping[str, np.ndarray]) -> None:
+    """truth.csv: a header of the column names, ``t`` with 6 decimals, the rest to 9
+    significant digits."""
+    columns = [np.asarray(truth[name], dtype=float) for name in TRUTH_COLUMNS]
+    with path.open("w", encoding="utf-8") as out:
+        out.write(",".join(TRUTH_COLUMNS) + "\n")
+        for row in zip(*columns, strict=True):
+            out.write(f"{row[0]:.6f}," + ",".join(f"{x:.9g}" for x in row[1:]) + "\n")
+
+
+# -- command line -----------------------------------------------------------------------
+
+
+def add_simulate_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``simulate SCENARIO --out BAG [--seed N] [--set KEY=VALUE ...] [--list]``.
+
+    The handler is set as ``run`` (the cli's convention); it returns the exit status and
+    raises ValueError / OSError for user errors.
+    """
+    names = ", ".join(SCENARIOS)
+    parser = subparsers.add_parser(
+        "simulate",
+        help="simulate a roller-rig test and write it as a recording",
+        description="Simulate a named roller-rig test (braked wheelset on a speed-controlled "
+        "roller, Polach creep forces, brake slip controller, sensor models) and "
+        "write a recording folder: rosbag2 bag, rig.yaml, truth.csv. "
+        f"Scenarios: {names}.",
+    )
+    parser.add_argument("scenario", nargs="?", metavar="SCENARIO", help="scenario name")
+    parser.add_argument(
+        "--out", type=Path, metavar="BAG", help="recording folder to create (must not exist)"
+    )
+    parser.add_argument(
+        "--seed", type=int, metavar="N", help="random seed (default: the scenario's own)"
+    )
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        dest="overrides",
+        help="override a setting by dotted path, value in YAML "
+        "(e.g. duration=10, effects.thermal.enabled=true); repeatable",
+    )
+    parser.add_argument("--list", action="store_true", help="list the scenarios and exit")
+    parser.set_defaults(run=run_simulate)
+    return parser
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    """The ``simulate`` command: list the scenarios or write one recording."""
+    if args.list:
+        width = max(len(name) for name in SCENARIOS)
+        for name, scenario in SCENARIOS.items():
+            print(f"{name:<{width}}  {scenario.description}")
+        return 0
+    if not args.scenario:
+        raise ValueError(f"simulate: give a SCENARIO (one of {', '.join(SCENARIOS)}) or --list")
+    if args.out is None:
+        raise ValueError("simulate: --out BAG is required")
+    overrides = parse_overrides(args.overrides)
+    path = simulate_to_bag(args.scenario, args.out, seed=args.seed, overrides=overrides)
+    print(f"wrote {path} ({args.scenario})", file=sys.stdout)
+    return 0
+
+
+def parse_overrides(items: list[str]) -> dict[str, Any]:
+    """``["a.b=1", ...]`` to ``{"a.b": 1}``; values are read as YAML (numbers, booleans,
+    lists)."""
+    overrides: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
+        try:
+            overrides[key.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError as err:
+            raise ValueError(f"--set {key}: cannot read value {text!r}: {err}") from None
+    return overrides
