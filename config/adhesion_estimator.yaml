@@ -70,11 +70,30 @@ adhesion_estimator:
     # rather than outliers [-] (default 3)
     change_detection_count: 3
 
+    # --- plausibility gate (each input sample, before alignment; a refused one is counted
+    # and shown on /diagnostics, see estimation/plausibility.py) ---
+    # fastest the rig runs: |V| above it, or omega*R above 1.5 times it, is refused [m/s]
+    # (default 120.0)
+    max_vehicle_speed: 120.0
+    # largest |dV/dt| of the vehicle speed, braking or driving; a faster change is a
+    # glitch [m/s^2] (default 10.0)
+    max_vehicle_acceleration: 10.0
+    # the brake actuator's range: lowest (negative: traction) and highest torque [N m]
+    # (defaults -1.0e4, 1.0e5)
+    min_brake_torque: -1.0e+4
+    max_brake_torque: 1.0e+5
+    # a stamp more than this ahead of the newest stamp is refused until several samples
+    # from more than one channel confirm the jump [s] (default 1.0)
+    max_stamp_lead: 1.0
+
     # --- effect the base model lacks (written by `wheel-rail-adhesion analyze` into
     # model.yaml; "none" and the defaults below leave the model as it is) ---
     # effect added to the model: none, thermal, cleaning, creepage_offset, sensor_delay or
     # speed_dependence [-] (default none)
     effect: none
+    # effects added to the model, in the order analyze added them; [none]: none (the
+    # online filter steps them all) [-] (default [none])
+    effects: [none]
     # thermal: beta: friction loss per W [1/W] (default 1e-06)
     thermal_sensitivity: 1.0e-6
     # thermal: tau of contact heating [s] (default 1.0)
@@ -89,8 +108,14 @@ adhesion_estimator:
     recontamination_time: 10.0
     # creepage_offset: s_true - s_meas [-] (default 0.0)
     creepage_offset: 0.0
+    # stamping delay of each channel: positive when its stamps lag the true time; only
+    # the lags between channels are identifiable, analyze pins the vehicle speed's at 0
     # sensor_delay: lag of wheel speed [s] (default 0.0)
     wheel_speed_delay: 0.0
+    # sensor_delay: lag of vehicle speed [s] (default 0.0)
+    vehicle_speed_delay: 0.0
+    # sensor_delay: lag of brake torque [s] (default 0.0)
+    brake_torque_delay: 0.0
     # speed_dependence: c: dln(f)/dV [s/m] (default 0.0)
     friction_speed_coefficient: 0.0
     # speed_dependence: speed V_ref where the friction scale is 1 [m/s] (default 30.0)

@@ -19,7 +19,8 @@ from geometry_msgs.msg import Vector3Stamped
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
 
-from wheel_rail_adhesion.bag.messages import estimates_from_message, level_name
+from wheel_rail_adhesion.bag.diagnostics import level_name
+from wheel_rail_adhesion.bag.messages import estimates_from_message
 from wheel_rail_adhesion.bag.reader import (
     joint_state_message,
     open_recording,

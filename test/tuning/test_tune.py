@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -16,20 +15,12 @@ from wheel_rail_adhesion.cli import main as cli
 from wheel_rail_adhesion.config.keys import ESTIMATOR_KEYS, check_value
 from wheel_rail_adhesion.config.loading import load_configuration
 from wheel_rail_adhesion.config.rig_sheet import RIG_KEYS, RigParameters, load_params_file
+from wheel_rail_adhesion.errors import TuneError
 from wheel_rail_adhesion.replay.run import replay
-from wheel_rail_adhesion.tuning import tune as tune_module
-from wheel_rail_adhesion.tuning.score import DEFAULT_KEYS
-from wheel_rail_adhesion.tuning.tune import (
-    CACHE_NAME,
-    Bag,
-    EvaluationCache,
-    Task,
-    TuneError,
-    TuneResult,
-    add_tune_parser,
-    scheduler_address,
-    tune,
-)
+from wheel_rail_adhesion.tuning import runners as runners_module
+from wheel_rail_adhesion.tuning.runners import Bag, EvaluationCache, Task, scheduler_address
+from wheel_rail_adhesion.tuning.search import DEFAULT_KEYS
+from wheel_rail_adhesion.tuning.tune import CACHE_NAME, TuneResult, tune
 
 RECORDINGS = ("rig_dry_120kmh", "rig_wet_200kmh", "rig_dry_to_wet_160kmh")
 HELD_OUT = "rig_wet_200kmh"
@@ -162,7 +153,7 @@ def test_rerun_evaluates_nothing_and_writes_the_same_bytes(local_run: TuneResult
 def test_interrupted_tune_resumes_without_redoing_finished_runs(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    real = tune_module.evaluate
+    real = runners_module.evaluate
     calls: list[int] = []
 
     def interrupted(path: str, params: dict[str, Any]) -> dict[str, Any]:
@@ -173,11 +164,11 @@ def test_interrupted_tune_resumes_without_redoing_finished_runs(
 
     settings = {"candidates": 3, "rounds": 0, "seed": 0, "progress": False, "workers": 1}
     bag = BAGS / "rig_wet_200kmh"
-    monkeypatch.setattr(tune_module, "evaluate", interrupted)
+    monkeypatch.setattr(runners_module, "evaluate", interrupted)
     with pytest.raises(TuneError, match="resume"):
         tune([bag], out_dir=tmp_path, **settings)
     assert len((tmp_path / CACHE_NAME).read_text().splitlines()) == 2
-    monkeypatch.setattr(tune_module, "evaluate", real)
+    monkeypatch.setattr(runners_module, "evaluate", real)
     resumed = tune([bag], out_dir=tmp_path, **settings)
     assert resumed.report["evaluations"]["cached"] == 2
     assert resumed.report["evaluations"]["evaluated"] == 4 - 2  # the start + 3 candidates
@@ -231,19 +222,15 @@ def test_scheduler_address_falls_back_to_the_dask_config_key() -> None:
 # --- the command line --------------------------------------------------------------------
 
 
-@pytest.fixture
-def tune_cli(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
-    """``tune`` on the CLI, registered here until cli.COMMANDS lists it."""
+def test_the_cli_lists_tune() -> None:
     commands = next(
         a for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction)
     )
-    if "tune" not in commands.choices:
-        monkeypatch.setattr(cli, "COMMANDS", (*cli.COMMANDS, add_tune_parser))
-    yield
+    assert "tune" in commands.choices
 
 
 def test_cli_runs_tune_from_the_cache(
-    tune_cli: None, local_run: TuneResult, capsys: pytest.CaptureFixture[str]
+    local_run: TuneResult, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = local_run.tuned_yaml.parent
     argv = [
@@ -278,7 +265,6 @@ def test_cli_runs_tune_from_the_cache(
     ],
 )
 def test_cli_user_errors_are_one_line(
-    tune_cli: None,
     tmp_path: Path,
     extra: list[str],
     message: str,

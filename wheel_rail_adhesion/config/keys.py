@@ -113,10 +113,51 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
         runtime=True,
     ),
     ConfigKey(
+        "max_vehicle_speed", 120.0, "m/s", "plausibility: fastest the rig runs", 1.0, 1000.0
+    ),
+    ConfigKey(
+        "max_vehicle_acceleration",
+        10.0,
+        "m/s^2",
+        "plausibility: largest |dV/dt| of the vehicle speed (braking or driving)",
+        0.1,
+        1000.0,
+    ),
+    ConfigKey(
+        "min_brake_torque",
+        -1.0e4,
+        "N m",
+        "plausibility: lowest brake torque (negative: traction) the actuator gives",
+        -1.0e7,
+        0.0,
+    ),
+    ConfigKey(
+        "max_brake_torque",
+        1.0e5,
+        "N m",
+        "plausibility: highest brake torque the actuator gives",
+        1.0,
+        1.0e7,
+    ),
+    ConfigKey(
+        "max_stamp_lead",
+        1.0,
+        "s",
+        "plausibility: how far a stamp may lead the newest stamp (data clock)",
+        0.05,
+        60.0,
+    ),
+    ConfigKey(
         "effect",
         "none",
         "-",
         "effect added to the model ('none' or a name of effects.EFFECTS; from analyze)",
+    ),
+    ConfigKey(
+        "effects",
+        ["none"],
+        "-",
+        "effects added to the model, in the order analyze added them ([none]: none)",
     ),
     *(
         ConfigKey(p.name, p.default, p.unit, f"{effect.name}: {p.description}", p.lower, p.upper)

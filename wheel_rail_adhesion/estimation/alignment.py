@@ -68,6 +68,14 @@ a caller could append to)."""
 
 _HISTORY_BATCH = 64
 """History length at which a channel drops its old samples."""
+MAX_HISTORY = 8192
+"""Most samples one channel (of one axle) holds, whatever the others do [-]: 40 s at
+200 Hz; past it the oldest quarter goes. Beyond the trimming by the data clock, the cap
+that bounds memory against a flood of distinct stamps."""
+TRIM_INTERVAL = 256
+"""Samples taken between two trims of every channel by the data clock [-]."""
+_RUN_CAP = 64
+"""Longest remembered run of samples behind the clock [-] (a run confirms at 3)."""
 
 
 class _Channel:
@@ -80,7 +88,11 @@ class _Channel:
         self.values: list[float] = []
 
     def insert(self, stamp: float, value: float) -> bool:
-        """Insert in stamp order; False for a duplicated stamp."""
+        """Insert in stamp order; False for a duplicated stamp. Past MAX_HISTORY samples
+        the oldest quarter is dropped."""
+        if len(self.stamps) >= MAX_HISTORY:
+            del self.stamps[: MAX_HISTORY // 4]
+            del self.values[: MAX_HISTORY // 4]
         if not self.stamps or stamp > self.stamps[-1]:
             self.stamps.append(stamp)
             self.values.append(value)
@@ -111,6 +123,13 @@ JUMP_CONFIRMATION = 3
 the data clock by more than ``backward_jump``, that confirm a restarted clock."""
 
 
+def default_backward_jump(stale_timeout: float, alignment_delay: float) -> float:
+    """``backward_jump`` [s] of an aligner with this timing: BACKWARD_JUMP, or twice the
+    oldest a used value can be (stale_timeout + alignment_delay) when that is longer, so
+    every documented stale_timeout has a jump threshold above it."""
+    return max(BACKWARD_JUMP, 2.0 * (stale_timeout + alignment_delay))
+
+
 class InputAligner:
     """Per-axle alignment of wheel speed, vehicle speed and brake torque (see module doc).
 
@@ -120,7 +139,13 @@ class InputAligner:
     as a restarted clock (a looping bag) once ``JUMP_CONFIRMATION`` distinct ones with
     forward-running stamps, from more than one channel, come in a row; others are refused
     as ``stale_stamp``, so neither one badly stamped message, nor a flood of one stale
-    message, nor one channel lagging far behind the others can wipe the state.
+    message, nor one channel lagging far behind the others can wipe the state. None means
+    :func:`default_backward_jump` of the timing.
+
+    Memory is bounded whatever a channel does: every TRIM_INTERVAL samples each channel
+    drops what lies before ``clock - backward_jump`` (keeping the one sample that brackets
+    it: nothing older can be asked for, an older wheel-speed sample is refused), so a dead
+    sensor holds back no other channel's history; MAX_HISTORY caps each channel.
     """
 
     def __init__(
@@ -129,10 +154,12 @@ class InputAligner:
         *,
         alignment_delay: float = 0.15,
         stale_timeout: float = 0.3,
-        backward_jump: float = BACKWARD_JUMP,
+        backward_jump: float | None = None,
     ) -> None:
         if not axles:
             raise ValueError("the aligner needs at least one axle name")
+        if backward_jump is None:
+            backward_jump = default_backward_jump(stale_timeout, alignment_delay)
         if alignment_delay < 0.0 or stale_timeout <= 0.0 or backward_jump <= stale_timeout:
             raise ValueError(
                 "need alignment_delay >= 0, stale_timeout > 0, backward_jump > stale_timeout"
@@ -151,6 +178,7 @@ class InputAligner:
         self._pending = {a: _Channel() for a in self.axles}
         self._last_emitted = dict.fromkeys(self.axles, -math.inf)
         self._backward_run: list[tuple[str, str | None, float]] = []
+        self._until_trim = TRIM_INTERVAL
 
     def last_wheel_speed_stamp(self, axle: str) -> float:
         """Stamp [s] of the newest wheel-speed sample emitted or pending for ``axle``."""
@@ -174,6 +202,9 @@ class InputAligner:
             return AlignerResult(rejected="duplicate_stamp")
         if sample.stamp > self.clock:
             self.clock = sample.stamp
+        self._until_trim -= 1
+        if self._until_trim <= 0:
+            self._trim()
         aligned: list[AlignedSample] = []
         for axle, pending in self._pending.items():  # a newer stamp may release waiting samples
             if pending.stamps:
@@ -189,6 +220,8 @@ class InputAligner:
         run = self._backward_run
         if run and key != run[-1] and sample.stamp >= run[-1][2]:
             run.append(key)
+            if len(run) > _RUN_CAP:
+                del run[: len(run) - _RUN_CAP]
         else:
             self._backward_run = run = [key]
         return len(run) >= JUMP_CONFIRMATION and len({k[0] for k in run}) > 1
@@ -201,6 +234,13 @@ class InputAligner:
         return out
 
     # -- internals ------------------------------------------------------------------
+    def _trim(self) -> None:
+        """Drop every channel's history before ``clock - backward_jump`` (see class doc)."""
+        self._until_trim = TRIM_INTERVAL
+        horizon = self.clock - self.backward_jump
+        for channel in (self._vehicle, *self._torque.values()):
+            channel.forget_before(horizon)
+
     def _validate(self, sample: Sample) -> str | None:
         if sample.channel not in CHANNELS:
             return "unknown_channel"

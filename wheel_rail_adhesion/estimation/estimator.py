@@ -23,7 +23,6 @@ from wheel_rail_adhesion.estimation.alignment import AlignedSample, InputAligner
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.law_bank import LawBank
 from wheel_rail_adhesion.estimation.law_filter import FilterSettings
-from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
 from wheel_rail_adhesion.estimation.measurement import (
     AdhesionMeasurement,
     MeasurementBuilder,
@@ -31,7 +30,15 @@ from wheel_rail_adhesion.estimation.measurement import (
     SensorNoise,
 )
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate, AxleStatus, Output
-from wheel_rail_adhesion.estimation.samples import WHEEL_SPEED, Sample
+from wheel_rail_adhesion.estimation.radius_calibration import RadiusCalibration
+from wheel_rail_adhesion.estimation.trust import LimitGuard
+from wheel_rail_adhesion.estimation.plausibility import PlausibilityGate, PlausibilityLimits
+from wheel_rail_adhesion.estimation.samples import (
+    BRAKE_TORQUE,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+    Sample,
+)
 from wheel_rail_adhesion.physics.contact import (
     KALKER_POISSON_RATIO,
     STEEL_SHEAR_MODULUS,
@@ -45,6 +52,15 @@ PRIOR_PREFIX = "prior."
 """Params keys ``prior.<parameter>`` centre the law's prior (written by analyze)."""
 NO_EFFECT = "none"
 """``effect`` value of the plain model."""
+CHANNEL_DELAY_KEYS: Mapping[str, str] = {
+    WHEEL_SPEED: "wheel_speed_delay",
+    VEHICLE_SPEED: "vehicle_speed_delay",
+    BRAKE_TORQUE: "brake_torque_delay",
+}
+"""Key of each channel's stamping delay [s]: positive when the channel's stamps lag the
+true time (a message stamped t shows the value at t - delay). Only the lags between the
+channels are identifiable from the measurements (shifting all three alike shifts the
+estimates in time and nothing else); analyze pins the vehicle speed's at 0."""
 AUTO = "auto"
 """``friction_law`` value that runs the bank of :data:`AUTO_CANDIDATES`."""
 AUTO_CANDIDATES = ("polach_exponential", "rational")
@@ -53,12 +69,6 @@ data best (exponential, rational)."""
 
 EXCITATION_FRACTION = 0.5
 """The limit counts as excited once |s| has reached this fraction of s_opt [-]."""
-EXTRAPOLATION_SPREAD = 0.5
-"""Std of the limit per unit of its extrapolation above the adhesion actually measured
-[-]: with 0.5 the 2-sigma band always reaches down to the demonstrated adhesion."""
-CREEPAGE_REACH_SPREAD = 0.15
-"""Relative std of the limit while the creepage has not reached s_opt at all [-]; it
-shrinks linearly to 0 as the largest creepage seen approaches s_opt."""
 LOW_CONFIDENCE = 0.1
 """Relative sigma of the limit above which the estimate is flagged low-confidence [-]."""
 
@@ -72,6 +82,14 @@ class EstimatorConfig:
     stale_timeout [s], alignment_delay [s]: see the config file.
     slip_area_ratio: k_S/k_A [-], or None to estimate k_S separately.
     shear_modulus [Pa], poisson_ratio [-]: the contact's elastic constants.
+    radius_calibration: learn the rolling-radius error while rolling freely, within
+    +-radius_calibration_bound [-] of the radius (:mod:`.radius_calibration`; off when the
+    model carries the creepage_offset effect, which fixes it instead).
+    effect, effects: the effects added to the model, in the order analyze added them
+    (``effect`` alone is the older single-effect form; both are merged, ``effect`` ends
+    up the first of ``effects``); effect_parameters: the parameters of all of them.
+    wheel_speed_delay, vehicle_speed_delay, brake_torque_delay [s]: see
+    :data:`CHANNEL_DELAY_KEYS`.
     """
 
     friction_law: str = "polach_exponential"
@@ -83,43 +101,60 @@ class EstimatorConfig:
     slip_area_ratio: float | None = 1.0
     shear_modulus: float = STEEL_SHEAR_MODULUS
     poisson_ratio: float = KALKER_POISSON_RATIO
+    radius_calibration: bool = True
+    radius_calibration_bound: float = 0.03
     effect: str = NO_EFFECT
+    effects: tuple[str, ...] = ()
+    wheel_speed_delay: float = 0.0
+    vehicle_speed_delay: float = 0.0
+    brake_torque_delay: float = 0.0
     effect_parameters: Mapping[str, float] = field(default_factory=dict)
     law_prior: Mapping[str, float] = field(default_factory=dict)
     noise: SensorNoise = field(default_factory=SensorNoise)
     filter: FilterSettings = field(default_factory=FilterSettings)
+    plausibility: PlausibilityLimits = field(default_factory=PlausibilityLimits)
 
     def __post_init__(self) -> None:
         if self.friction_law != AUTO and self.friction_law not in FRICTION_LAWS:
             known = ", ".join([AUTO, *sorted(FRICTION_LAWS)])
             raise ValueError(f"unknown friction_law {self.friction_law!r}; known: {known}")
-        if self.effect != NO_EFFECT and self.effect not in EFFECTS:
-            known = ", ".join([NO_EFFECT, *EFFECTS])
-            raise ValueError(f"unknown effect {self.effect!r}; known: {known}")
-        if self.effect != NO_EFFECT:
-            effect = EFFECTS[self.effect]
+        names = tuple(dict.fromkeys(n for n in (self.effect, *self.effects) if n != NO_EFFECT))
+        object.__setattr__(self, "effects", names)  # frozen: normalised once, here
+        object.__setattr__(self, "effect", names[0] if names else NO_EFFECT)
+        for key in CHANNEL_DELAY_KEYS.values():  # the older form: a delay as effect parameter
+            if key in self.effect_parameters and not getattr(self, key):
+                object.__setattr__(self, key, float(self.effect_parameters[key]))
+        for name in names:
+            if name not in EFFECTS:
+                known = ", ".join([NO_EFFECT, *EFFECTS])
+                raise ValueError(f"unknown effect {name!r}; known: {known}")
+            effect = EFFECTS[name]
+            if not effect.changes_prediction:  # the delays are fields of their own
+                continue
             missing = [k for k in effect.keys if k not in self.effect_parameters]
             if missing:
-                raise ValueError(f"effect {self.effect} needs {', '.join(missing)}")
+                raise ValueError(f"effect {name} needs {', '.join(missing)}")
             for p in (*effect.parameters, *effect.fixed):
                 p.check(self.effect_parameters[p.name])
 
     @property
-    def wheel_speed_delay(self) -> float:
-        """Lag of the wheel-speed channel [s] (the sensor_delay effect), else 0."""
-        return float(self.effect_parameters.get("wheel_speed_delay", 0.0))
+    def channel_delays(self) -> dict[str, float]:
+        """Stamping delay [s] of each channel (:data:`CHANNEL_DELAY_KEYS`)."""
+        return {c: float(getattr(self, k)) for c, k in CHANNEL_DELAY_KEYS.items()}
 
     def to_params(self) -> dict[str, Any]:
         """The flat parameter mapping :meth:`from_params` reads (ROS params file keys)."""
         params: dict[str, Any] = {
             f.name: getattr(self, f.name) for f in fields(self) if f.name not in _NESTED
         }
-        params |= dict(self.effect_parameters)
+        params["effects"] = list(self.effects) or [NO_EFFECT]  # a ROS string array
+        params |= {k: v for k, v in self.effect_parameters.items() if k not in params}
         params |= {f"{PRIOR_PREFIX}{k}": v for k, v in self.law_prior.items()}
         if params["slip_area_ratio"] is None:
             params["slip_area_ratio"] = 0.0
         params |= {f"{f.name}_noise": getattr(self.noise, f.name) for f in fields(SensorNoise)}
         params |= {f.name: getattr(self.filter, f.name) for f in fields(FilterSettings)}
+        params |= {f.name: getattr(self.plausibility, f.name) for f in fields(PlausibilityLimits)}
         return params
 
     def prior_keys(self) -> list[str]:
@@ -141,8 +176,9 @@ class EstimatorConfig:
         """
         top = {f.name for f in fields(cls)} - _NESTED
         kwargs: dict[str, Any] = {k: params[k] for k in top if k in params}
-        effect = params.get("effect", NO_EFFECT)
-        wanted = _effect_keys(effect) if effect in EFFECTS else set()
+        kwargs["effects"] = tuple(str(n) for n in params.get("effects", ()))
+        names = {params.get("effect", NO_EFFECT), *kwargs["effects"]}
+        wanted = set().union(*(_effect_keys(n) for n in names if n in EFFECTS)) - set(top)
         kwargs["effect_parameters"] = {k: float(params[k]) for k in wanted if k in params}
         kwargs["law_prior"] = {
             k[len(PRIOR_PREFIX) :]: float(v)
@@ -157,8 +193,14 @@ class EstimatorConfig:
             if f"{f.name}_noise" in params
         }
         settings = {f.name: params[f.name] for f in fields(FilterSettings) if f.name in params}
+        bounds = {f.name: params[f.name] for f in fields(PlausibilityLimits) if f.name in params}
         try:
-            return cls(**kwargs, noise=SensorNoise(**noise), filter=FilterSettings(**settings))
+            return cls(
+                **kwargs,
+                noise=SensorNoise(**noise),
+                filter=FilterSettings(**settings),
+                plausibility=PlausibilityLimits(**bounds),
+            )
         except TypeError as err:
             raise ValueError(f"estimator parameters: {err}") from None
 
@@ -182,7 +224,7 @@ class Innovation:
 _TUNING_KEYS = frozenset(k.name for k in ESTIMATOR_KEYS if k.runtime)
 
 
-_NESTED = frozenset({"noise", "filter", "effect_parameters", "law_prior"})
+_NESTED = frozenset({"noise", "filter", "effect_parameters", "law_prior", "plausibility"})
 
 
 def _effect_keys(effect: str) -> set[str]:
@@ -229,34 +271,50 @@ class _Axle:
 
     def __init__(self, name: str, rig: RigParameters, config: EstimatorConfig) -> None:
         self.builder = make_measurement_builder(name, rig, config)
+        self.innovations: list[Innovation] | None = None
+        self.normal_load = rig.normal_load
+        self._build_model(rig, config)
+        self.calibration = RadiusCalibration(
+            bound=config.radius_calibration_bound,
+            enabled=config.radius_calibration and "creepage_offset" not in config.effects,
+        )
+        self.guard = LimitGuard(self.bank.filters[0].gate)
+        self._reset_effect()
+
+    def _build_model(self, rig: RigParameters, config: EstimatorConfig) -> None:
+        """The law bank and the effects of ``config`` (the effects on the prediction; the
+        delays act on the stamps, before the aligner)."""
         contact = make_contact(rig, config)
         curves = [
             CreepCurve(law, contact, slip_area_ratio=config.slip_area_ratio, prior=config.law_prior)
             for law in config.laws
         ]
         self.bank = LawBank(curves, config.filter)
-        self.innovations: list[Innovation] | None = None
-        self.normal_load = rig.normal_load
-        effect = EFFECTS.get(config.effect)
-        self.effect = effect if effect is not None and effect.changes_prediction else None
+        self.effects = [EFFECTS[n] for n in config.effects if EFFECTS[n].changes_prediction]
         self.effect_parameters = dict(config.effect_parameters)
-        self._forget_peaks()
+
+    def adopt(
+        self, rig: RigParameters, config: EstimatorConfig, states: Mapping[str, float], stamp: float
+    ) -> None:
+        """Run from now on with the effects and law prior of ``config``: a new bank, the
+        effects' states as the live analysis left them at ``stamp`` [s]; the measurement
+        window and the excitation seen so far are kept."""
+        self._build_model(rig, config)
         self._reset_effect()
+        self._effect_states = [
+            states.get(e.name, s) for e, s in zip(self.effects, self._effect_states, strict=True)
+        ]
+        self._effect_stamp = stamp
 
     def _reset_effect(self) -> None:
-        self._effect_state = (
-            self.effect.initial_state(self.effect_parameters) if self.effect else 0.0
-        )
+        self._effect_states = [e.initial_state(self.effect_parameters) for e in self.effects]
         self._effect_stamp: float | None = None
-
-    def _forget_peaks(self) -> None:
-        self.peak_creepage_seen = 0.0
-        self.adhesion_demonstrated = 0.0
 
     def reset(self) -> None:
         self.builder.reset()
         self.bank.reset()
-        self._forget_peaks()
+        self.calibration.reset()
+        self.guard.reset()
         self._reset_effect()
 
     def retune(self, config: EstimatorConfig) -> None:
@@ -265,20 +323,32 @@ class _Axle:
             f.retune(config.filter)
 
     def _apply_effect(self, m: AdhesionMeasurement) -> tuple[AdhesionMeasurement, float, float]:
-        """Step the effect's state with the measured drivers: (measurement with the
-        creepage the contact sees, creepage shift, friction scale)."""
-        if self.effect is None:
+        """Step the effects' states with the measured drivers: (measurement with the
+        creepage the contact sees, creepage shift, friction scale). Several effects add
+        their shifts and multiply their scales, as the analyser's model does."""
+        if not self.effects:
             return m, 0.0, 1.0
         dt = 0.0 if self._effect_stamp is None else max(m.stamp - self._effect_stamp, 0.0)
         self._effect_stamp = m.stamp
         power = float(frictional_power(m.adhesion, self.normal_load, m.creepage, m.vehicle_speed))
-        self._effect_state, shift, scale = self.effect.step(
-            self.effect_parameters, self._effect_state, dt, power=power, speed=m.vehicle_speed
-        )
+        shift, scale = 0.0, 1.0
+        for i, effect in enumerate(self.effects):
+            self._effect_states[i], ds, ms = effect.step(
+                self.effect_parameters,
+                self._effect_states[i],
+                dt,
+                power=power,
+                speed=m.vehicle_speed,
+            )
+            shift += ds
+            scale *= ms
         return replace(m, creepage=m.creepage + shift), shift, scale
 
     def estimate(self, measured: AdhesionMeasurement) -> AdhesionEstimate:
-        m, shift, scale = self._apply_effect(measured)
+        """The estimate after ``measured``: radius calibration, effects, the law bank's
+        update and limit, the limit checked against the data (:mod:`.trust`)."""
+        calibrated = self.calibration.correct(measured)
+        m, shift, scale = self._apply_effect(calibrated)
         steps = self.bank.update(m, scale)
         if self.innovations is not None:
             self.innovations.extend(
@@ -286,20 +356,19 @@ class _Axle:
                 for name, s in zip(self.bank.names, steps, strict=True)
             )
         surface_change = any(s.surface_change for s in steps)
-        if surface_change:
-            self._forget_peaks()
-        self.peak_creepage_seen = max(self.peak_creepage_seen, abs(m.creepage))
-        if any(s.accepted for s in steps):  # lower bound of what the rails did transmit
-            shown = abs(m.adhesion) - 2.0 * math.sqrt(m.adhesion_var)
-            self.adhesion_demonstrated = max(self.adhesion_demonstrated, shown)
+        self.guard.observe(m, steps[int(self.bank.probabilities.argmax())].nis, surface_change)
         bank = self.bank.limit(m.vehicle_speed, scale)
-        lim = self._with_extrapolation(bank.limit)
-        if self.peak_creepage_seen < EXCITATION_FRACTION * lim.optimal_creepage:
+        trusted = self.guard.publish(bank.limit)
+        lim = trusted.limit
+        if self.guard.peak_creepage_seen < EXCITATION_FRACTION * lim.optimal_creepage:
             status = "not_excited"
+        elif trusted.mismatch:
+            status = "model_mismatch"
         elif lim.adhesion_limit_std > LOW_CONFIDENCE * abs(lim.adhesion_limit):
             status = "low_confidence"
         else:
             status = "ok"
+        offset = self.calibration.creepage_offset
         return AdhesionEstimate(
             m.stamp,
             m.axle,
@@ -308,38 +377,22 @@ class _Axle:
             m.adhesion,
             lim.adhesion_limit,
             lim.adhesion_limit_std,
-            lim.optimal_creepage - shift,
-            lim.optimal_creepage_std,
+            # s_opt on the declared radius, as the measured creepage: s_m = s/(1+e) + offset
+            (lim.optimal_creepage - shift) * (1.0 - offset) + offset,
+            lim.optimal_creepage_std * (1.0 - offset),
             bank.friction_law,
             bank.law_probability,
             status,
             surface_change,
-        )
-
-    def _with_extrapolation(self, lim: LimitEstimate) -> LimitEstimate:
-        """Widen sigma by what the model extrapolates: the part of the limit above the
-        adhesion the rails have demonstrated since the last surface change, and the share
-        of the way to s_opt the creepage has not yet travelled. The data bound the peak from
-        below; beyond, only the model speaks, and with few points on the lower branch the
-        filter's covariance alone claims more than the data hold."""
-        gap = max(abs(lim.adhesion_limit) - self.adhesion_demonstrated, 0.0)
-        s_opt = max(abs(lim.optimal_creepage), 1e-9)
-        reach = min(max(1.0 - self.peak_creepage_seen / s_opt, 0.0), 1.0)
-        std = math.sqrt(
-            lim.adhesion_limit_std**2
-            + (EXTRAPOLATION_SPREAD * gap) ** 2
-            + (CREEPAGE_REACH_SPREAD * reach * lim.adhesion_limit) ** 2
-        )
-        return LimitEstimate(
-            lim.adhesion_limit, std, lim.optimal_creepage, lim.optimal_creepage_std
+            offset,
         )
 
 
 class AdhesionEstimator:
     """Estimator for every axle of a rig (see module docstring).
 
-    ``counters`` counts, per reason, the samples refused ('non_finite', 'unknown_axle',
-    'out_of_order', 'duplicate_stamp', 'spike', ...), the outputs made and the changes of
+    ``counters`` counts, per reason, the samples refused (plausibility.REJECTION_REASONS:
+    the gate's, the aligner's, 'spike'), the outputs made and the changes of
     surface detected ('surface_changes').
     """
 
@@ -353,7 +406,12 @@ class AdhesionEstimator:
         self.rig = rig
         self.config = config = config or EstimatorConfig()
         self.aligner = make_aligner(rig, config)
-        self._wheel_speed_delay = config.wheel_speed_delay
+        self.gate = PlausibilityGate(
+            make_measurement_builder(rig.axles[0], rig, config).wheelset,
+            config.plausibility,
+            config.noise,
+        )
+        self._delays = {c: d for c, d in config.channel_delays.items() if d}
         self.axles = {name: _Axle(name, rig, config) for name in rig.axles}
         self.innovations: list[Innovation] | None = [] if record_innovations else None
         for axle in self.axles.values():
@@ -364,6 +422,7 @@ class AdhesionEstimator:
     def reset(self) -> None:
         """Forget all state (the node calls this on a backward jump of the clock)."""
         self.aligner.reset()
+        self.gate.reset()
         for axle in self.axles.values():
             axle.reset()
         self.counters["resets"] += 1
@@ -380,7 +439,26 @@ class AdhesionEstimator:
             raise ValueError(f"cannot change {', '.join(sorted(structural))} while running")
         for axle in self.axles.values():
             axle.retune(config)
+        self.gate.retune(config.noise)
         self.config = config
+
+    def adopt(
+        self,
+        params: Mapping[str, Any],
+        *,
+        axle: str,
+        states: Mapping[str, float] | None = None,
+        stamp: float | None = None,
+    ) -> None:
+        """Run ``axle`` from now on with the effects and law prior of ``params`` (keys as
+        in model.yaml; the live analysis, :mod:`wheel_rail_adhesion.analysis.live`):
+        counted as 'effects_adopted'. Delays act on the stamps and are not adopted live."""
+        config = EstimatorConfig.from_params(self.config.to_params() | dict(params))
+        delays = {k: getattr(self.config, k) for k in CHANNEL_DELAY_KEYS.values()}
+        config = replace(config, **delays)
+        self.axles[axle].adopt(self.rig, config, states or {}, stamp if stamp is not None else 0.0)
+        self.config = config
+        self.counters["effects_adopted"] += 1
 
     def add(self, sample: Sample) -> list[Output]:
         """Take one sample; return the estimates and statuses it completes."""
@@ -402,19 +480,28 @@ class AdhesionEstimator:
 
     def _align(self, sample: Sample) -> Sequence[AlignedSample]:
         """The aligned samples ``sample`` completes; a refused one is counted instead."""
-        delay = self._wheel_speed_delay
-        if delay and sample.channel == WHEEL_SPEED:  # the stamp describes stamp - delay
+        delay = self._delays.get(sample.channel) if self._delays else None
+        if delay:  # the stamp describes stamp - delay
             sample = replace(sample, stamp=sample.stamp - delay)
-        result = self.aligner.add(sample)
-        if result.reset:
-            for axle in self.axles.values():
-                axle.reset()
-            self.counters["time_jumps"] += 1
-        if result.rejected is not None:
-            self.counters[result.rejected] += 1
-            self.last_rejection = f"{result.rejected}: {sample.channel} {sample.axle or ''}"
+        rejected = self.gate.check(sample)
+        aligned: Sequence[AlignedSample] = ()
+        if rejected is None:  # plausible: the aligner's turn
+            result = self.aligner.add(sample)
+            rejected, aligned = result.rejected, result.aligned
+            if result.reset:
+                self.gate.reset()
+                self.gate.clock = sample.stamp
+                for axle in self.axles.values():
+                    axle.reset()
+                self.counters["time_jumps"] += 1
+        if rejected is not None:
+            self.counters[rejected] += 1
+            self.last_rejection = (
+                f"{rejected}: {sample.channel} {sample.axle or ''} = {sample.value:.6g} "
+                f"at {sample.stamp:.3f} s"
+            )
             return ()
-        return result.aligned
+        return aligned
 
     def stale_axles(self) -> list[AxleStatus]:
         """Axles whose wheel speed has stopped while other data go on (data clock)."""

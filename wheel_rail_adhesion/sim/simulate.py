@@ -1,4 +1,4 @@
-"""Write a simulated roller-rig test as a recording folder, and its command-line door.
+"""Write a simulated roller-rig test as a recording folder.
 
 ``simulate_to_bag`` runs a named scenario (:mod:`wheel_rail_adhesion.sim.scenarios`) through the
 simulator (:mod:`wheel_rail_adhesion.sim.simulator`) and writes what the recording contract
@@ -14,13 +14,12 @@ simulator (:mod:`wheel_rail_adhesion.sim.simulator`) and writes what the recordi
   (only the rig keys - a simulated effect is never declared);
 - ``truth.csv``: the truth columns of the simulator.
 
-``add_simulate_parser`` registers ``wheel-rail-adhesion simulate`` on a sub-parser set.
+``wheel-rail-adhesion simulate`` (:mod:`wheel_rail_adhesion.cli.simulate`) runs it;
+:func:`parse_overrides` reads its ``--set KEY=VALUE`` settings.
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
@@ -45,7 +44,7 @@ from wheel_rail_adhesion.estimation.samples import (
     VEHICLE_SPEED,
     WHEEL_SPEED,
 )
-from wheel_rail_adhesion.sim.scenarios import SCENARIOS, apply_overrides, get_scenario
+from wheel_rail_adhesion.sim.scenarios import apply_overrides, get_scenario
 from wheel_rail_adhesion.sim.simulator import TRUTH_COLUMNS, SimulationResult, simulate
 
 
@@ -135,62 +134,6 @@ def write_truth(path: Path, truth: Mapping[str, np.ndarray]) -> None:
         out.write(",".join(TRUTH_COLUMNS) + "\n")
         for row in zip(*columns, strict=True):
             out.write(f"{row[0]:.6f}," + ",".join(f"{x:.9g}" for x in row[1:]) + "\n")
-
-
-# -- command line -----------------------------------------------------------------------
-
-
-def add_simulate_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    """Register ``simulate SCENARIO --out BAG [--seed N] [--set KEY=VALUE ...] [--list]``.
-
-    The handler is set as ``run`` (the cli's convention); it returns the exit status and
-    raises ValueError / OSError for user errors.
-    """
-    names = ", ".join(SCENARIOS)
-    parser = subparsers.add_parser(
-        "simulate",
-        help="simulate a roller-rig test and write it as a recording",
-        description="Simulate a named roller-rig test (braked wheelset on a speed-controlled "
-        "roller, Polach creep forces, brake slip controller, sensor models) and "
-        "write a recording folder: rosbag2 bag, rig.yaml, truth.csv. "
-        f"Scenarios: {names}.",
-    )
-    parser.add_argument("scenario", nargs="?", metavar="SCENARIO", help="scenario name")
-    parser.add_argument(
-        "--out", type=Path, metavar="BAG", help="recording folder to create (must not exist)"
-    )
-    parser.add_argument(
-        "--seed", type=int, metavar="N", help="random seed (default: the scenario's own)"
-    )
-    parser.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        dest="overrides",
-        help="override a setting by dotted path, value in YAML "
-        "(e.g. duration=10, effects.thermal.enabled=true); repeatable",
-    )
-    parser.add_argument("--list", action="store_true", help="list the scenarios and exit")
-    parser.set_defaults(run=run_simulate)
-    return parser
-
-
-def run_simulate(args: argparse.Namespace) -> int:
-    """The ``simulate`` command: list the scenarios or write one recording."""
-    if args.list:
-        width = max(len(name) for name in SCENARIOS)
-        for name, scenario in SCENARIOS.items():
-            print(f"{name:<{width}}  {scenario.description}")
-        return 0
-    if not args.scenario:
-        raise ValueError(f"simulate: give a SCENARIO (one of {', '.join(SCENARIOS)}) or --list")
-    if args.out is None:
-        raise ValueError("simulate: --out BAG is required")
-    overrides = parse_overrides(args.overrides)
-    path = simulate_to_bag(args.scenario, args.out, seed=args.seed, overrides=overrides)
-    print(f"wrote {path} ({args.scenario})", file=sys.stdout)
-    return 0
 
 
 def parse_overrides(items: list[str]) -> dict[str, Any]:
