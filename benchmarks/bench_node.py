@@ -60,7 +60,7 @@ def publish(seconds: float) -> int:
     from rosbags.rosbag2 import Reader
     from sensor_msgs.msg import JointState
 
-    from wheel_rail_adhesion.bag.messages import stamp_to_seconds
+    from wheel_rail_adhesion.estimation.samples import stamp_to_seconds
 
     types = {"wheel_speed": JointState, "vehicle_speed": TwistStamped, "brake_torque": JointState}
     messages = []

@@ -13,26 +13,31 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.rosbag2 import Reader
 from sensor_msgs.msg import JointState
 
+from wheel_rail_adhesion.bag.diagnostics import DiagnosticsReporter, diagnostics_message, level_name
 from wheel_rail_adhesion.bag.messages import (
-    DiagnosticsReporter,
-    MessageError,
-    diagnostics_message,
     estimate_message,
     estimates_from_message,
-    joint_state_message,
-    level_name,
     limit_message,
-    sample_from_twist,
-    samples_from_joint_state,
     seconds_to_nanoseconds,
-    seconds_to_stamp,
     serialize,
-    stamp_to_seconds,
-    twist_message,
 )
 from wheel_rail_adhesion.bag.reader import ros2_typestore
+from wheel_rail_adhesion.errors import MessageError
 from wheel_rail_adhesion.estimation.estimator import AdhesionEstimate, AxleStatus
-from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED, Sample
+from wheel_rail_adhesion.estimation.samples import (
+    BRAKE_TORQUE,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+    Sample,
+    stamp_to_seconds,
+)
+from wheel_rail_adhesion.ros.conversion import (
+    joint_state_message,
+    sample_from_twist,
+    samples_from_joint_state,
+    seconds_to_stamp,
+    twist_message,
+)
 
 ESTIMATE = AdhesionEstimate(
     stamp=1765500110.123456789,

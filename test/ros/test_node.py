@@ -41,16 +41,16 @@ from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from wheel_rail_adhesion.bag.messages import (
-    joint_state_message,
-    level_name,
-    seconds_to_stamp,
-    stamp_to_seconds,
-    twist_message,
-)
+from wheel_rail_adhesion.bag.diagnostics import level_name
 from wheel_rail_adhesion.config.loading import load_configuration
 from wheel_rail_adhesion.estimation.estimator import AdhesionEstimate, AdhesionEstimator
-from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED
+from wheel_rail_adhesion.estimation.samples import (
+    BRAKE_TORQUE,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+    stamp_to_seconds,
+)
+from wheel_rail_adhesion.ros.conversion import joint_state_message, seconds_to_stamp, twist_message
 
 RECORDING = "rig_dry_120kmh"
 RIG_YAML = BAGS / RECORDING / "rig.yaml"

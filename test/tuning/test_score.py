@@ -15,17 +15,19 @@ from conftest import BAGS, rig_of
 
 from wheel_rail_adhesion.estimation.estimator import AdhesionEstimate, EstimatorConfig, Innovation
 from wheel_rail_adhesion.tuning.score import (
-    CANDIDATE_KEYS,
-    DEFAULT_KEYS,
     NIS_CAP,
     InnovationScore,
+    evaluate,
+    predicting_innovations,
+    score_innovations,
+)
+from wheel_rail_adhesion.tuning.search import (
+    CANDIDATE_KEYS,
+    DEFAULT_KEYS,
     SearchResult,
     Trial,
-    evaluate,
     optimise,
-    predicting_innovations,
     propose,
-    score_innovations,
     search_space,
 )
 

@@ -26,23 +26,28 @@ from collections import Counter
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 from rosbags.rosbag2 import Reader
 from rosbags.serde import SerdeError
 
+from wheel_rail_adhesion.bag.facts import (
+    DEFAULT_TOPICS,
+    EXPECTED_TYPES,
+    check_metadata_text,
+    check_topics,
+    open_reader,
+)
 from wheel_rail_adhesion.bag.salvage import STORAGE_ERRORS, SalvageReader, one_line, scans_mcap
 from wheel_rail_adhesion.bag.writer import (
-    JOINT_STATE,
-    TWIST_STAMPED,
     joint_state_message,
     ros2_typestore,
     twist_stamped_message,
     write_bag,
 )
+from wheel_rail_adhesion.errors import IncompleteRecordingError, RecordingError
 from wheel_rail_adhesion.estimation.samples import (
     BRAKE_TORQUE,
-    CHANNELS,
     JOINT_STATE_FIELD,
     VEHICLE_SPEED,
     WHEEL_SPEED,
@@ -64,34 +69,8 @@ __all__ = [
     "write_bag",
 ]
 
-DEFAULT_TOPICS: Mapping[str, str] = {
-    WHEEL_SPEED: "/wheel_speed",
-    VEHICLE_SPEED: "/vehicle_speed",
-    BRAKE_TORQUE: "/brake_torque",
-}
-"""Topic of each channel in the recording contract (bag-format.md)."""
-
-EXPECTED_TYPES: Mapping[str, str] = {
-    WHEEL_SPEED: JOINT_STATE,
-    VEHICLE_SPEED: TWIST_STAMPED,
-    BRAKE_TORQUE: JOINT_STATE,
-}
-"""Message type of each channel (bag-format.md)."""
-
 RIG_FILE_NAME = "rig.yaml"
 """Name of the rig parameter sheet beside ``metadata.yaml``."""
-
-
-class RecordingError(Exception):
-    """A recording cannot be read: the message names the path and the problem."""
-
-
-class IncompleteRecordingError(RecordingError):
-    """The storage file is damaged; ``recording`` holds what was read before the damage."""
-
-    def __init__(self, message: str, *, recording: Recording) -> None:
-        super().__init__(message)
-        self.recording = recording
 
 
 class Recording:
@@ -229,11 +208,11 @@ def open_recording(
     }
     if len(set(topic_of.values())) != len(topic_of):
         raise RecordingError(f"{root}: the channels need three different topics, got {topic_of}")
-    _check_metadata_text(root / "metadata.yaml")
+    check_metadata_text(root / "metadata.yaml")
 
-    reader, scan_reason = _open_reader(root)
+    reader, scan_reason = open_reader(root)
     try:
-        facts = _check_topics(reader, root=root, topic_of=topic_of)
+        facts = check_topics(reader, root=root, topic_of=topic_of)
         best = _read_pass(reader, topic_of=topic_of)
     finally:
         reader.close()
@@ -288,81 +267,6 @@ def open_recording(
             recording=recording,
         )
     return recording
-
-
-def _check_metadata_text(path: Path) -> None:
-    """Reject a ``metadata.yaml`` that is not UTF-8 text before rosbags parses it."""
-    try:
-        path.read_bytes().decode("utf-8")
-    except OSError as err:
-        raise RecordingError(f"{path}: cannot read: {one_line(err)}") from None
-    except UnicodeDecodeError as err:
-        raise RecordingError(f"{path}: corrupt, not UTF-8 text ({err.reason})") from None
-
-
-def _open_reader(root: Path) -> tuple[Reader, str | None]:
-    """An open rosbags reader for ``root``, and why it scans records (None: it does not).
-
-    An intact bag opens with rosbags' own reader. When that fails (the metadata being
-    fine), the tolerant MCAP reader retries: it keeps every complete record before the
-    damage and notes where it stopped.
-    """
-    try:
-        reader = Reader(root)
-        reader.open()
-    except OSError as err:
-        raise RecordingError(f"{root}: cannot read recording: {one_line(err)}") from None
-    except STORAGE_ERRORS as err:
-        first_error = one_line(err)
-    else:
-        return reader, None
-
-    salvage = SalvageReader(root)
-    try:
-        salvage.open()
-    except STORAGE_ERRORS as err:
-        detail = first_error if first_error == one_line(err) else f"{first_error} ({err})"
-        raise RecordingError(f"{root}: cannot read recording: {detail}") from None
-    if not scans_mcap(salvage):
-        salvage.close()  # nothing to salvage with: not MCAP storage
-        raise RecordingError(f"{root}: cannot read recording: {first_error}")
-    return salvage, first_error
-
-
-class _Facts(NamedTuple):
-    """What the bag's metadata says, checked against the recording contract."""
-
-    topics: dict[str, str]
-    topic_message_counts: dict[str, int]
-    message_count: int
-    duration: float
-
-
-def _check_topics(reader: Reader, *, root: Path, topic_of: Mapping[str, str]) -> _Facts:
-    """The bag's topics and counts; RecordingError when a channel's topic is unusable."""
-    topic_infos = reader.topics
-    topics = {name: info.msgtype or "<several types>" for name, info in topic_infos.items()}
-    found = ", ".join(sorted(topics)) or "none"
-    for channel in CHANNELS:
-        topic, expected = topic_of[channel], EXPECTED_TYPES[channel]
-        if topic not in topic_infos:
-            raise RecordingError(
-                f"{root}: required topic {topic} ({channel}, {expected}) missing; found: {found}"
-            )
-        if topics[topic] != expected:
-            raise RecordingError(
-                f"{root}: topic {topic} ({channel}) has type {topics[topic]}, expected {expected}"
-            )
-        if topic_infos[topic].msgcount == 0:
-            raise RecordingError(f"{root}: required topic {topic} ({channel}) has no messages")
-    message_count = reader.message_count
-    return _Facts(
-        topics=topics,
-        topic_message_counts={name: info.msgcount for name, info in topic_infos.items()},
-        message_count=message_count,
-        # rosbags reports the receive-time span plus 1 ns
-        duration=max(reader.duration - 1, 0) / 1e9 if message_count else 0.0,
-    )
 
 
 @dataclass

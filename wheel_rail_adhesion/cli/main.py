@@ -1,31 +1,38 @@
 """Command line: ``wheel-rail-adhesion <command> ...`` (also ``python -m wheel_rail_adhesion``).
 
-Each command is one ``_add_<name>(subparsers)`` function that builds its sub-parser and sets
-``run`` (the function doing the work, taking the parsed arguments and returning an exit
-code) and, if it needs to, ``user_errors`` (its own exception types to report as user
-errors). To add a command (replay, bench, analyze, tune), write its ``_add_`` function and
-list it in ``COMMANDS``; heavy imports belong inside its ``run`` function.
+This module is the parser and the dispatch; each command is a module of this package
+(:data:`COMMANDS`) with
 
-User errors - bad arguments, ValueError, OSError, :class:`CommandError` or a command's own
-``user_errors`` - print one line ``wheel-rail-adhesion: error: <message>`` to stderr and
-exit with status 2; anything else is a bug and keeps its traceback.
+- ``HELP``: its one line in ``wheel-rail-adhesion --help``;
+- ``add_arguments(parser)``: its description and arguments;
+- ``run(args)``: the work, returning the exit status;
+- optionally ``user_errors()``: its own exception types reported as user errors.
+
+The command modules import only the standard library when loaded; the package's modules
+(and numpy, matplotlib, dask, the compiled kernels) are imported by ``add_arguments`` and
+``run`` of the command given, so ``wheel-rail-adhesion --help`` loads none of them. Only
+the chosen command's arguments are built.
+
+User errors - bad arguments, ValueError, OSError or a command's own ``user_errors`` -
+print one line ``wheel-rail-adhesion: error: <message>`` to stderr and exit with status
+2; anything else is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
-from collections.abc import Callable, Sequence
-from pathlib import Path
+from collections.abc import Sequence
+from types import ModuleType
 from typing import NoReturn
 
 PROG = "wheel-rail-adhesion"
 EXIT_USAGE = 2
 """Exit status of user errors (as argparse's)."""
 
-
-class CommandError(Exception):
-    """A user error a command reports without traceback (message: what and how to fix)."""
+COMMANDS: tuple[str, ...] = ("curves", "replay", "simulate", "analyze", "tune")
+"""Every command: ``wheel_rail_adhesion.cli.<name>`` implements ``<name>``."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -40,127 +47,42 @@ def _fail(message: str) -> NoReturn:
     raise SystemExit(EXIT_USAGE)
 
 
-# -- commands ---------------------------------------------------------------------------
+def command_module(name: str) -> ModuleType:
+    """The module implementing command ``name`` (one of :data:`COMMANDS`)."""
+    return importlib.import_module(f"wheel_rail_adhesion.cli.{name}")
 
 
-def _add_curves(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "curves",
-        help="write the review's case-study creep curves (CSV and PNG)",
-        description="Polach's model with the review's four fitted friction laws (wet roller "
-        "rig, 13 t axle load): writes DIR/curves.csv and DIR/curves.png.",
-    )
-    parser.add_argument(
-        "--case", required=True, metavar="CASE", help="case study: review-190 or review-200"
-    )
-    parser.add_argument(
-        "--out",
-        required=True,
-        type=Path,
-        metavar="DIR",
-        help="output directory (created if missing)",
-    )
-    parser.set_defaults(run=_run_curves)
-
-
-def _run_curves(args: argparse.Namespace) -> int:
-    from wheel_rail_adhesion.physics.review_case import write_case_study
-
-    written = write_case_study(args.case, args.out)
-    print(f"wrote {written['csv']} and {written['png']}")
-    return 0
-
-
-def _add_analyze(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "analyze",
-        help="find the effect the model lacks in a recording and fit it",
-        description="Fit the friction law inside Polach's model to a recording, test the "
-        "residual against candidate effects (thermal, cleaning, creepage_offset, "
-        "sensor_delay, speed_dependence) by blocked cross-validation and BIC, "
-        "refit with the chosen one; writes report.json, residuals.csv, "
-        "model.yaml, report.md and plots into DIR.",
-    )
-    parser.add_argument("bag", type=Path, metavar="BAG", help="recording folder")
-    parser.add_argument(
-        "--params",
-        type=Path,
-        metavar="YAML",
-        help="params file (default: rig.yaml beside the bag's metadata)",
-    )
-    parser.add_argument(
-        "--law",
-        metavar="NAME",
-        help="friction law (default: the params file's friction_law, else polach_exponential)",
-    )
-    parser.add_argument(
-        "--out", type=Path, metavar="DIR", help="output directory (default: out/analyze/<bag name>)"
-    )
-    parser.set_defaults(run=_run_analyze, user_errors=_recording_errors())
-
-
-def _run_analyze(args: argparse.Namespace) -> int:
-    from wheel_rail_adhesion.analysis.report import run_analysis, summary_line
-
-    out = args.out or Path("out") / "analyze" / args.bag.name
-    print(summary_line(run_analysis(args.bag, params=args.params, law=args.law, out_dir=out), out))
-    return 0
-
-
-def _add_replay(subparsers: argparse._SubParsersAction) -> None:
-    from wheel_rail_adhesion.replay.run import add_replay_parser
-
-    add_replay_parser(subparsers)
-
-
-def _add_tune(subparsers: argparse._SubParsersAction) -> None:
-    from wheel_rail_adhesion.tuning.tune import add_tune_parser
-
-    add_tune_parser(subparsers)
-
-
-def _add_simulate(subparsers: argparse._SubParsersAction) -> None:
-    from wheel_rail_adhesion.sim.simulate import add_simulate_parser
-
-    add_simulate_parser(subparsers)
-
-
-def _recording_errors() -> tuple[type[Exception], ...]:
-    from wheel_rail_adhesion.bag.reader import RecordingError
-
-    return (RecordingError,)
-
-
-COMMANDS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (
-    _add_curves,
-    _add_replay,
-    _add_simulate,
-    _add_analyze,
-    _add_tune,
-)
-"""The ``_add_<name>`` function of every command."""
-
-
-# -- entry point ------------------------------------------------------------------------
-
-
-def build_parser() -> argparse.ArgumentParser:
-    """The parser with every command in :data:`COMMANDS` registered."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser listing every command of :data:`COMMANDS`, with the arguments of
+    ``command`` (the one to run; None: only the list, as ``--help`` shows it)."""
     parser = _Parser(
         prog=PROG,
         description="Wheel-rail adhesion: creep-force physics, adhesion estimation, recordings.",
     )
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for add in COMMANDS:
-        add(subparsers)
+    for name in COMMANDS:
+        module = command_module(name)
+        sub = subparsers.add_parser(name, help=module.HELP, description=module.HELP)
+        if name == command:
+            module.add_arguments(sub)
+            sub.set_defaults(run=module.run)
     return parser
+
+
+def _command_of(argv: Sequence[str]) -> str | None:
+    """The command named in ``argv``: its first word that is not an option (the top-level
+    parser has no option taking a value)."""
+    return next((a for a in argv if not a.startswith("-")), None)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line ``argv`` (default: sys.argv[1:]); return the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = _command_of(argv)
     try:
-        args = build_parser().parse_args(argv)
-        user_errors = (ValueError, OSError, CommandError, *getattr(args, "user_errors", ()))
+        args = build_parser(command).parse_args(argv)
+        module = command_module(args.command)
+        user_errors = (ValueError, OSError, *getattr(module, "user_errors", tuple)())
         try:
             return int(args.run(args))
         except user_errors as exc:

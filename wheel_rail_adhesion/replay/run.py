@@ -22,7 +22,6 @@ is replayed as far as it can be read; then :class:`IncompleteReplayError` names 
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from collections import Counter
@@ -45,15 +44,13 @@ if TYPE_CHECKING:
     from wheel_rail_adhesion.estimation.samples import Sample
 
 # The estimator, the recording reader, the messages and matplotlib are imported where used:
-# the CLI imports this module to build its parser for every command.
+# ``replay --help`` imports this module for its file names.
 
 PLOT_NAME = "replay.png"
 DIAGNOSTICS_PERIOD = 1.0
 """Data time between two /diagnostics reports in the output bag [s] (the node's default)."""
 NODE_NAME = DEFAULT_NODE_NAME
 """Name the diagnostics carry: the replay stands in for the node."""
-DEFAULT_OUT = Path("out") / "replay"
-"""Parent of the default output directory ``out/replay/<bag name>``."""
 
 
 class ReplayError(Exception):
@@ -127,11 +124,12 @@ class _Outputs:
 
     def __init__(self, writer: BackgroundWriter, axles: Sequence[str]) -> None:
         from wheel_rail_adhesion.bag import messages as ros_messages
+        from wheel_rail_adhesion.bag.diagnostics import DiagnosticsReporter
         from wheel_rail_adhesion.replay.plot import Series
 
         self._rm = ros_messages
         self._writer = writer
-        self.reporter = ros_messages.DiagnosticsReporter(NODE_NAME, axles)
+        self.reporter = DiagnosticsReporter(NODE_NAME, axles)
         self.series = {axle: Series() for axle in axles}
         self.statuses: dict[str, Counter[str]] = {axle: Counter() for axle in axles}
         self.last: dict[str, AdhesionEstimate] = {}
@@ -323,63 +321,7 @@ def _axle_summaries(axles: Sequence[str], outputs: _Outputs) -> dict[str, AxleSu
     return out
 
 
-# --- command line ----------------------------------------------------------------------
-
-
-def add_replay_parser(subparsers: argparse._SubParsersAction) -> None:
-    """Register ``replay`` on the CLI's sub-parsers (see :mod:`wheel_rail_adhesion.cli.main`):
-    ``run`` is the handler, ``user_errors`` the errors reported in one line."""
-    parser = subparsers.add_parser(
-        "replay",
-        help="replay a recording through the estimator (CSV, output bag, PNG)",
-        description="Run the node's estimator over a rosbag2 recording in header-stamp order "
-        f"and write DIR/{CSV_NAME}, DIR/{BAG_NAME}/ (the node's output topics) and "
-        f"DIR/{PLOT_NAME}.",
-    )
-    parser.add_argument("bag", type=Path, metavar="BAG", help="rosbag2 recording folder")
-    parser.add_argument(
-        "--params",
-        type=Path,
-        metavar="YAML",
-        help="ROS 2 params file (default: BAG/rig.yaml); without rig keys (e.g. tune's "
-        "tuned.yaml) the rig keys come from BAG/rig.yaml",
-    )
-    parser.add_argument(
-        "--law",
-        metavar="NAME",
-        help="friction law: a registry name or 'auto' (default: the params file's)",
-    )
-    parser.add_argument(
-        "--out",
-        type=Path,
-        metavar="DIR",
-        help=f"output directory (default: {DEFAULT_OUT}/<bag name>)",
-    )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    from wheel_rail_adhesion.bag.reader import (
-        RecordingError,  # the CLI imports it for analyze anyway
-    )
-
-    parser.set_defaults(run=run_replay, user_errors=(ReplayError, RecordingError))
-
-
-def run_replay(args: argparse.Namespace) -> int:
-    """The ``replay`` command: replay, print the summary. User errors propagate as
-    ReplayError or RecordingError (the CLI prints them in one line), ValueError or
-    OSError."""
-    bag = Path(args.bag)
-    out_dir = args.out if args.out is not None else DEFAULT_OUT / (bag.resolve().name)
-    summary = replay(
-        bag,
-        params=args.params,
-        law=args.law,
-        out_dir=out_dir,
-        progress=not args.no_progress,
-    )
-    for warning in summary.warnings:
-        print(f"wheel-rail-adhesion: warning: {warning}", file=sys.stderr)
-    print(format_summary(summary))
-    return 0
+# --- summary ---------------------------------------------------------------------------
 
 
 def format_summary(summary: ReplaySummary) -> str:

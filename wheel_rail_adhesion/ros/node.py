@@ -3,8 +3,9 @@
     adhesion_estimator --ros-args --params-file <recording>/rig.yaml [-p use_sim_time:=true]
 
 A thin door onto :class:`~wheel_rail_adhesion.estimation.estimator.AdhesionEstimator` —
-the same object
-the offline replay drives — with message conversion in :mod:`wheel_rail_adhesion.bag.messages`.
+the same object the offline replay drives — with the input conversion of
+:mod:`wheel_rail_adhesion.ros.conversion` and the output messages of
+:mod:`wheel_rail_adhesion.bag.messages`.
 
 Inputs (relative names, remappable): ``wheel_speed`` and ``brake_torque``
 (``sensor_msgs/JointState``), ``vehicle_speed`` (``geometry_msgs/TwistStamped``), with
@@ -51,16 +52,13 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 
+from wheel_rail_adhesion.bag.diagnostics import DiagnosticsReporter
 from wheel_rail_adhesion.bag.messages import (
     DIAGNOSTICS_TOPIC,
     ESTIMATE_TOPIC,
     INPUT_TOPICS,
     LIMIT_TOPIC,
-    DiagnosticsReporter,
-    MessageError,
     output_messages,
-    sample_from_twist,
-    samples_from_joint_state,
     serialize,
 )
 from wheel_rail_adhesion.config.keys import (
@@ -71,6 +69,7 @@ from wheel_rail_adhesion.config.keys import (
     invalid_values,
 )
 from wheel_rail_adhesion.config.rig_sheet import DEFAULT_NODE_NAME, RigParameters
+from wheel_rail_adhesion.errors import MessageError
 from wheel_rail_adhesion.estimation.alignment import BACKWARD_JUMP
 from wheel_rail_adhesion.estimation.estimator import (
     AdhesionEstimate,
@@ -85,6 +84,7 @@ from wheel_rail_adhesion.estimation.samples import (
     WHEEL_SPEED,
     Sample,
 )
+from wheel_rail_adhesion.ros.conversion import sample_from_twist, samples_from_joint_state
 
 NODE_NAME = DEFAULT_NODE_NAME
 RELIABLE_INPUT_QOS = QoSProfile(
