@@ -16,16 +16,8 @@ from wheel_rail_adhesion.bag.messages import (
     output_header,
 )
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate, AxleStatus, Output
+from wheel_rail_adhesion.estimation.plausibility import REJECTION_REASONS
 
-REJECTION_REASONS: tuple[str, ...] = (
-    "non_finite",
-    "unknown_axle",
-    "out_of_order",
-    "duplicate_stamp",
-    "unknown_channel",
-    "spike",
-)
-"""Estimator counters that count refused input samples."""
 NODE_ERRORS: tuple[str, ...] = ("malformed_message", "callback_error")
 """Node counters of messages that never became samples (:class:`MessageError`, or any other
 exception while handling one message)."""
@@ -36,6 +28,10 @@ _STATUS_WARNINGS = {
         "the limit is an extrapolation"
     ),
     "low_confidence": "low confidence: limit std above 10 % of the limit",
+    "model_mismatch": (
+        "model mismatch: the innovations fail the NIS test or the rails transmitted more "
+        "than the model's limit; sigma widened, limit held at the adhesion demonstrated"
+    ),
 }
 _AXLE_STATUS_WARNINGS = {
     "standstill": "standstill: vehicle speed below min_vehicle_speed, no estimate",

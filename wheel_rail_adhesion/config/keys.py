@@ -15,7 +15,8 @@ from wheel_rail_adhesion.physics.effects import EFFECTS
 
 @dataclass(frozen=True)
 class ConfigKey:
-    """One parameter key. ``runtime``: may be set while the node runs (tuning keys)."""
+    """One parameter key. ``runtime``: may be set while the node runs (tuning keys);
+    ``provenance``: where the default came from (the data or source it was chosen on)."""
 
     name: str
     default: Any
@@ -24,6 +25,7 @@ class ConfigKey:
     minimum: float | None = None
     maximum: float | None = None
     runtime: bool = False
+    provenance: str = ""
 
 
 RIG_KEY_DESCRIPTIONS: tuple[ConfigKey, ...] = (
@@ -148,6 +150,25 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
         60.0,
     ),
     ConfigKey(
+        "radius_calibration",
+        True,
+        "-",
+        "learn the rolling-radius error while the wheelset rolls freely (WSP diameter "
+        "compensation, EN 15595) and correct creepage and adhesion with it",
+        provenance="issue 12: radius errors of -1.6 and +-3 mm on simulated sweeps "
+        "(sweep_dry_120 with creepage_offset) bent the limit by 30-120 % uncorrected",
+    ),
+    ConfigKey(
+        "radius_calibration_bound",
+        0.03,
+        "-",
+        "largest |R_true/R - 1| the radius calibration applies",
+        0.0,
+        0.2,
+        provenance="issue 12's bound (+-3 % of the radius, +-14 mm at R = 0.46 m); the "
+        "simulated radius errors tested are +-3 mm (+-0.65 %)",
+    ),
+    ConfigKey(
         "effect",
         "none",
         "-",
@@ -180,14 +201,46 @@ def invalid_values(values: Mapping[str, Any], keys: Sequence[ConfigKey] = ALL_KE
     ]
 
 
+def type_problem(key: ConfigKey, value: Any) -> str | None:
+    """Why ``value`` has the wrong type for ``key`` (the type of its default, as the node
+    declares it), or None. As ROS 2 types a parameter: a bool is no number, a float no
+    integer (``2.5`` and ``2.0`` alike); an integer is taken for a float key (the node
+    converts it before declaring)."""
+    kind = type(key.default)
+    if kind is bool:
+        ok = isinstance(value, bool)
+    elif kind is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif kind is float:
+        ok = isinstance(value, int | float) and not isinstance(value, bool)
+    elif kind is str:
+        ok = isinstance(value, str)
+    elif kind is list:
+        ok = isinstance(value, list | tuple) and all(isinstance(v, str) for v in value)
+    else:
+        ok = True
+    if ok:
+        return None
+    wanted = _TYPE_NAMES.get(kind, kind.__name__)
+    return f"{key.name} must be {wanted} [{key.unit}], got {value!r}"
+
+
+_TYPE_NAMES = {
+    bool: "true or false",
+    int: "an integer",
+    float: "a number",
+    str: "a string",
+    list: "a list of strings",
+}
+
+
 def check_value(key: ConfigKey, value: Any) -> str | None:
-    """Why ``value`` is not acceptable for ``key``, or None when it is."""
+    """Why ``value`` is not acceptable for ``key`` (type, then range), or None when it is."""
+    if (problem := type_problem(key, value)) is not None:
+        return problem
     if key.minimum is None and key.maximum is None:
         return None
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        return f"{key.name} must be a number [{key.unit}], got {value!r}"
+    number = float(value)
     if number != number:  # NaN
         return f"{key.name} must not be NaN"
     if key.minimum is not None and number < key.minimum:
