@@ -1,13 +1,15 @@
 # wheel_rail_adhesion: one venv in .venv/, created and filled on demand.
 #
-#   make demo    create .venv/ if needed, install runtime deps + package, run the demo
-#   make test    create .venv/ if needed, install dev deps + package, ruff, then pytest
+#   make demo    create .venv/ if needed, install runtime deps + packages, run the demo
+#   make test    create .venv/ if needed, install dev deps + packages, ruff, then pytest
 #   make bench   run every benchmarks/bench_*.py with the venv python
 #   make lint    ruff check (and show what ruff format would change)
 #   make clean   remove build and test artefacts and out/ (make distclean also .venv/)
 #
-# Installs are guarded by stamp files in .venv/ that depend on the requirements files and
-# the package metadata, so a second run installs nothing when nothing changed.
+# The packages: wheel_rail_adhesion (pip, editable) and its interface package
+# wheel_rail_adhesion_msgs (built with CMake into .venv). Installs are guarded by stamp files
+# in .venv/ that depend on the requirements files and the packages' files, so a second run
+# installs nothing when nothing changed.
 
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -22,7 +24,16 @@ RUFF := $(VENV)/bin/ruff
 
 RUNTIME_STAMP := $(VENV)/.stamp-runtime
 DEV_STAMP := $(VENV)/.stamp-dev
+MSGS_STAMP := $(VENV)/.stamp-msgs
 PACKAGE_FILES := setup.py setup.cfg package.xml
+
+# The interface package, built with CMake from the ros-jazzy-* wheels of requirements.txt and
+# installed into the venv itself, where `import wheel_rail_adhesion_msgs` and rclpy find it
+# with no environment set-up (the generated libraries land in .venv/lib, which the wheels'
+# bootstrapper puts on LD_LIBRARY_PATH). Rebuilt when its files or the requirements change.
+MSGS := interfaces/wheel_rail_adhesion_msgs
+MSGS_FILES := $(MSGS)/CMakeLists.txt $(MSGS)/package.xml $(wildcard $(MSGS)/msg/*.msg)
+MSGS_BUILD := $(VENV)/build/wheel_rail_adhesion_msgs
 
 # What `make demo` runs: the estimator replayed over a bundled recording.
 DEMO_ARGS ?= replay bags/rig_dry_to_wet_160kmh --out out/demo
@@ -62,15 +73,32 @@ $(DEV_STAMP): requirements-dev.txt $(RUNTIME_STAMP)
 	$(PIP_INSTALL) -r requirements-dev.txt 2>&1 | $(PIP_FILTER)
 	touch $@
 
-venv: $(PY)
-install: $(RUNTIME_STAMP)
-install-dev: $(DEV_STAMP)
+# CMake finds ament and the message packages through AMENT_PREFIX_PATH and CMAKE_PREFIX_PATH
+# (the venv: the wheels install their share/ there) and must run the venv's Python (the
+# rosidl generators are modules of the venv). The CMakeLists itself carries the one fix the
+# wheels need there (their Python include directories). Output goes to build.log beside the
+# build; its tail is shown when a step fails.
+$(MSGS_STAMP): $(MSGS_FILES) $(RUNTIME_STAMP)
+	@echo "building $(MSGS) into $(VENV) (log: $(MSGS_BUILD)/build.log)"
+	@mkdir -p $(MSGS_BUILD)
+	@export AMENT_PREFIX_PATH="$(abspath $(VENV))" CMAKE_PREFIX_PATH="$(abspath $(VENV))" \
+	  PATH="$(abspath $(VENV))/bin:$$PATH"; \
+	{ cmake -S $(MSGS) -B $(MSGS_BUILD) -DCMAKE_INSTALL_PREFIX="$(abspath $(VENV))" \
+	    -DPython3_EXECUTABLE="$(abspath $(PY))" -DBUILD_TESTING=OFF \
+	  && cmake --build $(MSGS_BUILD) -j 2 && cmake --install $(MSGS_BUILD); } \
+	  > $(MSGS_BUILD)/build.log 2>&1 \
+	  || { tail -n 30 $(MSGS_BUILD)/build.log >&2; exit 1; }
+	touch $@
 
-demo: $(RUNTIME_STAMP)
+venv: $(PY)
+install: $(RUNTIME_STAMP) $(MSGS_STAMP)
+install-dev: $(DEV_STAMP) $(MSGS_STAMP)
+
+demo: $(RUNTIME_STAMP) $(MSGS_STAMP)
 	$(VENV)/bin/wheel-rail-adhesion $(DEMO_ARGS)
 	$(VENV)/bin/wheel-rail-adhesion curves --case review-200 --out out/demo/case_study
 
-test: $(DEV_STAMP)
+test: $(DEV_STAMP) $(MSGS_STAMP)
 	$(RUFF) check $(LINT_PATHS)
 	$(PY) -m pytest -q $(PYTEST_ARGS) || { rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; fi; \
@@ -97,3 +125,12 @@ clean:
 
 distclean: clean
 	rm -rf $(VENV)
+
+# make evaluate: the scenario matrix of simulated rig tests through the default estimator
+# (issues 12 and 18; ~110 runs, tens of minutes on 2 cores) into out/evaluate: matrix.csv,
+# matrix.md, summary.md, matrix.png; simulations cached in out/evaluate/simulations.
+# Narrow it with EVALUATE_ARGS, e.g. EVALUATE_ARGS="--part tune --subset small".
+EVALUATE_ARGS ?= --part all --subset full --workers 2
+.PHONY: evaluate
+evaluate: $(RUNTIME_STAMP)
+	$(VENV)/bin/wheel-rail-adhesion evaluate --out out/evaluate $(EVALUATE_ARGS) --no-progress
