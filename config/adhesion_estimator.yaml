@@ -79,8 +79,8 @@ adhesion_estimator:
     # glitch [m/s^2] (default 10.0)
     max_vehicle_acceleration: 10.0
     # the brake actuator's range: lowest (negative: traction) and highest torque [N m]
-    # (defaults -1.0e4, 1.0e5)
-    min_brake_torque: -1.0e+4
+    # (defaults -1.0e5, 1.0e5)
+    min_brake_torque: -1.0e+5
     max_brake_torque: 1.0e+5
     # a stamp more than this ahead of the newest stamp is refused until several samples
     # from more than one channel confirm the jump [s] (default 1.0)

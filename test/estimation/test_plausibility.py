@@ -103,7 +103,7 @@ def test_clean_recordings_pass_the_gate_untouched() -> None:
         (Sample(1.0, WHEEL_SPEED, "a", 1e300), OUT_OF_RANGE),
         (Sample(1.0, BRAKE_TORQUE, "a", 1e300), OUT_OF_RANGE),
         (Sample(1.0, BRAKE_TORQUE, "a", 1e6), OUT_OF_RANGE),
-        (Sample(1.0, BRAKE_TORQUE, "a", -2e4), OUT_OF_RANGE),
+        (Sample(1.0, BRAKE_TORQUE, "a", -2e5), OUT_OF_RANGE),
     ],
 )
 def test_values_outside_the_physical_range_are_refused(sample: Sample, reason: str) -> None:
@@ -171,7 +171,7 @@ def test_a_50_ms_vehicle_speed_glitch_moves_the_limit_under_3_percent(value: flo
     assert limit_move(out, t0() + FAULT_AT) <= LIMIT_MOVE
 
 
-@pytest.mark.parametrize(("value", "length"), [(1e300, 0.05), (1e6, 0.05), (-2e4, 0.5)])
+@pytest.mark.parametrize(("value", "length"), [(1e300, 0.05), (1e6, 0.05), (-2e5, 0.5)])
 def test_a_torque_glitch_is_refused_and_leaves_the_estimate(value: float, length: float) -> None:
     out, est = faulted(
         lambda s: replace(s, value=value) if during(s, BRAKE_TORQUE, FAULT_AT, length) else s

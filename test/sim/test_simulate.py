@@ -13,11 +13,18 @@ from wheel_rail_adhesion.bag.truth import TRUTH_COLUMNS, load_truth
 from wheel_rail_adhesion.cli.main import main
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
 from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED
-from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG, SCENARIOS
+from wheel_rail_adhesion.sim.scenarios import (
+    BUNDLED_RIG,
+    SCENARIOS,
+    apply_overrides,
+    get_scenario,
+)
 from wheel_rail_adhesion.sim.simulate import (
     parse_overrides,
+    recording_samples,
     simulate_to_bag,
 )
+from wheel_rail_adhesion.sim.simulator import simulate
 from wheel_rail_adhesion.sim.true_effects import EFFECT_NAMES
 
 DURATION = 4.0
@@ -50,6 +57,15 @@ def test_recording_reads_with_the_right_topics_counts_and_rates(recording: Path)
     ):
         period = np.median(np.diff(by_channel[channel]))
         assert period == pytest.approx(1.0 / RATES[topic], rel=0.05)
+
+
+def test_in_process_samples_equal_the_recording_read_back(recording: Path) -> None:
+    """recording_samples gives the replay's input without the bag, sample for sample."""
+    config = apply_overrides(get_scenario("sweep_with_thermal").config, {"duration": DURATION})
+    in_process = recording_samples(simulate(config), axle=BUNDLED_RIG.axles[0])
+    read_back = list(open_recording(recording).samples())
+    assert len(in_process) == len(read_back) > 1900  # 4 s at 500 messages/s, 0.4 % dropped
+    assert in_process == read_back
 
 
 def test_receive_time_is_later_than_the_stamp(recording: Path) -> None:

@@ -266,6 +266,8 @@ def test_scenarios_registry() -> None:
         "sweep_with_creepage_offset",
         "sweep_with_sensor_delay",
         "speed_ramp_wet",
+        "sweep_traction_dry_120",
+        "anti_slip_cycling_wet_160",
         "sweep_no_effect",
     }
     assert set(SCENARIOS) == expected

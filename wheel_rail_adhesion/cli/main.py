@@ -31,7 +31,7 @@ PROG = "wheel-rail-adhesion"
 EXIT_USAGE = 2
 """Exit status of user errors (as argparse's)."""
 
-COMMANDS: tuple[str, ...] = ("curves", "replay", "simulate", "analyze", "tune")
+COMMANDS: tuple[str, ...] = ("curves", "replay", "simulate", "analyze", "tune", "evaluate")
 """Every command: ``wheel_rail_adhesion.cli.<name>`` implements ``<name>``."""
 
 

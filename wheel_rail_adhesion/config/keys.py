@@ -127,7 +127,7 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
     ),
     ConfigKey(
         "min_brake_torque",
-        -1.0e4,
+        -1.0e5,
         "N m",
         "plausibility: lowest brake torque (negative: traction) the actuator gives",
         -1.0e7,

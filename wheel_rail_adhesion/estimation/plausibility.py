@@ -90,7 +90,7 @@ class PlausibilityLimits:
 
     max_vehicle_speed: float = 120.0
     max_vehicle_acceleration: float = 10.0
-    min_brake_torque: float = -1.0e4
+    min_brake_torque: float = -1.0e5
     max_brake_torque: float = 1.0e5
     max_stamp_lead: float = 1.0
 

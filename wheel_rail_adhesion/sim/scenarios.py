@@ -6,7 +6,10 @@ wet parameter sets (:mod:`wheel_rail_adhesion.sim.true_contact`). Two kinds of t
 
 - creepage sweep: roller at constant speed, the brake controller ramps the creepage from
   free rolling up to 0.3, holds it, ramps it down and releases (30 s);
-- slip-controlled braking at a target creepage (20 s), here with a dry-to-wet change.
+- slip-controlled braking at a target creepage (20 s), here with a dry-to-wet change;
+- traction (``sweep_traction_dry_120``, ``anti_slip_cycling_wet_160``): the creepage
+  target is negative, the controller's negative torque drives the wheel faster than the
+  roller (s < 0, mu < 0, bag-format.md's signs) and it spins past the peak.
 
 The ``sweep_with_*`` scenarios each switch on one effect of
 :mod:`wheel_rail_adhesion.sim.true_effects` at its default (physically sized) strength; the
@@ -108,6 +111,31 @@ def _slip_control_dry_to_wet() -> SimulationConfig:
 
 
 def _speed_ramp_wet() -> SimulationConfig:
+def _traction_sweep_dry() -> SimulationConfig:
+    """The dry sweep with the creepage target negated: the motor drives the wheel."""
+    sweep = sweep_profile()
+    motoring = CreepageProfile(tuple((t, -s) for t, s in sweep.knots), sweep.start, sweep.stop)
+    return replace(_sweep(120.0, SupplySchedule.dry(), RigEffects(), 110), creepage=motoring)
+
+
+def _anti_slip_cycling_wet() -> SimulationConfig:
+    """Anti-slip cycling on a wet rail at 160 km/h: the creepage target swings from -0.01
+    to -0.1 (twice the wet s_opt of ~0.04 there: the wheel spins past the peak) and back,
+    in 2.5 s cycles from 2 s to 19.5 s."""
+    knots: list[tuple[float, float]] = [(2.0, 0.0), (2.5, -0.01)]
+    for k in range(7):
+        t = 2.5 + 2.5 * k
+        knots += [(t + 1.2, -0.1), (t + 1.5, -0.1), (t + 2.0, -0.01), (t + 2.5, -0.01)]
+    return SimulationConfig(
+        rig=BUNDLED_RIG,
+        speed=SpeedProfile.constant(160.0 * KMH),
+        creepage=CreepageProfile(tuple(knots), start=2.0, stop=20.0),
+        duration=21.0,
+        supply=SupplySchedule.wet(),
+        seed=111,
+    )
+
+
     sweeps: list[tuple[float, float]] = []
     for start in (3.0, 11.5, 20.0):  # three creepage sweeps 0 -> 0.08 -> 0 of 8 s each
         sweeps += [
@@ -176,6 +204,18 @@ def _build() -> dict[str, Scenario]:
             _speed_ramp_wet(),
         ),
         Scenario(
+        Scenario(
+            "sweep_traction_dry_120",
+            "motoring sweep (traction, s < 0) to -0.3, dry rail, 120 km/h: a negative "
+            "brake torque drives the wheel, which spins past the adhesion peak",
+            _traction_sweep_dry(),
+        ),
+        Scenario(
+            "anti_slip_cycling_wet_160",
+            "traction on a wet rail at 160 km/h, anti-slip cycling: creepage -0.01 to "
+            "-0.1 (past the peak) and back every 2.5 s",
+            _anti_slip_cycling_wet(),
+        ),
             "sweep_no_effect",
             "wet sweep at 120 km/h without effects (control case of sweep_with_cleaning)",
             _sweep(120.0, wet, none, 109),

@@ -44,6 +44,7 @@ from wheel_rail_adhesion.estimation.samples import (
     VEHICLE_SPEED,
     WHEEL_SPEED,
 )
+    Sample,
 from wheel_rail_adhesion.sim.scenarios import apply_overrides, get_scenario
 from wheel_rail_adhesion.sim.simulator import TRUTH_COLUMNS, SimulationResult, simulate
 
@@ -102,6 +103,34 @@ def recording_messages(
 
 
 def _message(channel: str, stamp_ns: int, value: float, axle: str, store: Any) -> object:
+def recording_samples(result: SimulationResult, *, axle: str) -> list[Sample]:
+    """The samples a replay of the recording of ``result`` reads, without writing it.
+
+    What :func:`~wheel_rail_adhesion.bag.reader.open_recording` returns for the folder
+    :func:`simulate_to_bag` writes: the same nanosecond header stamps read back as seconds
+    (:func:`~wheel_rail_adhesion.estimation.samples.stamp_to_seconds`), the same values,
+    in stamp order with ties in the bag's receive order. For in-process runs (the
+    scenario matrix) that need the estimator's input and not the file.
+    """
+    clock_ns = round(result.clock_start * 1e9)
+    rows: list[tuple[int, float, str, float]] = []
+    for channel in CHANNELS:
+        record = result.channels[channel]
+        stamps = clock_ns + np.round(record.stamp * 1e9).astype(np.int64)
+        receive = clock_ns + np.round(record.receive * 1e9).astype(np.int64)
+        for stamp_ns, receive_ns, value in zip(
+            stamps.tolist(), receive.tolist(), record.value.tolist(), strict=True
+        ):
+            sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+            rows.append((receive_ns, sec + nanosec * 1e-9, channel, value))
+    rows.sort(key=lambda row: row[0])  # the bag's order (stable: ties keep channel order)
+    rows.sort(key=lambda row: row[1])  # the reader's order (stable)
+    return [
+        Sample(stamp, channel, None if channel == VEHICLE_SPEED else axle, value)
+        for _, stamp, channel, value in rows
+    ]
+
+
     if channel == WHEEL_SPEED:
         return joint_state_message(
             stamp_ns=stamp_ns, names=[axle], velocity=[value], frame_id=axle, typestore=store

@@ -252,11 +252,9 @@ def _integrate(config: SimulationConfig, rng: np.random.Generator) -> _History:
                 engaged=bool(engaged[k]),
             )
         s = (speed - omega * R) / speed
-        mus = contact.adhesion(
-            np.array([s, s + ds, s]), np.array([speed, speed, speed + dv]), layer, temp
-        )
-        mu = float(mus[0])
-        mu_s, mu_v_at_s = (mus[1] - mu) / ds, (mus[2] - mu) / dv
+        mu = contact.adhesion_at(s, speed, layer, temp)
+        mu_s = (contact.adhesion_at(s + ds, speed, layer, temp) - mu) / ds
+        mu_v_at_s = (contact.adhesion_at(s, speed + dv, layer, temp) - mu) / dv
         drive = m_r * a_ref[k] + k_p * (v_ref[k] - speed) + z
         if roller.prescribed:
             drive = m_r * a_ref[k] + n * mu * Q

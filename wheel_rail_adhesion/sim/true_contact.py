@@ -21,6 +21,7 @@ mu0 = 0.3, A = 0.4, B = 0.2 s/m (as reproduced in ``shared/seed-notes.md``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -30,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 from wheel_rail_adhesion.physics.contact import ContactPatch
 from wheel_rail_adhesion.physics.friction_laws import FrictionLaw, make_friction_law
 from wheel_rail_adhesion.physics.peak import adhesion_limit
-from wheel_rail_adhesion.physics.polach import PolachModel
+from wheel_rail_adhesion.physics.polach import PolachModel, polach_adhesion_scalar
 from wheel_rail_adhesion.sim.true_effects import RigSpeedDependence, RigThermal
 
 Array = NDArray[np.float64]
@@ -77,6 +78,12 @@ class RigContact:
         self._cont = PolachModel(patch, contaminated.k_A, contaminated.k_S)
         self._thermal = thermal or RigThermal()
         self._speed = speed_dependence or RigSpeedDependence()
+        self._clean_factors = (float(self._clean.stiffness_ratio), clean.k_A, clean.k_S)
+        self._cont_factors = (
+            float(self._cont.stiffness_ratio),
+            contaminated.k_A,
+            contaminated.k_S,
+        )
 
     def adhesion(
         self,
@@ -103,6 +110,25 @@ class RigContact:
             f_cont = self._cont_law.value(w, v) * theta * self._speed.friction_factor(v)
             mu = mu + h * self._cont.adhesion_from_friction(s_abs, f_cont)
         return np.sign(s) * np.asarray(mu, dtype=float)
+
+    def adhesion_at(
+        self, creepage: float, vehicle_speed: float, layer: float, temperature: float
+    ) -> float:
+        """:meth:`adhesion` at one point, for float arguments: the same formula (the
+        compiled scalar Polach kernel, the laws' own evaluation) without numpy's per-call
+        overhead on tiny arrays - the integrator calls it three times per step."""
+        s_abs = abs(creepage)
+        w = s_abs * vehicle_speed
+        theta = float(self._thermal.friction_factor(temperature))
+        mu = 0.0
+        if layer < 1.0:
+            f = float(self._clean_law.evaluate(w, vehicle_speed)) * theta  # type: ignore[arg-type]
+            mu += (1.0 - layer) * polach_adhesion_scalar(s_abs, f, *self._clean_factors)
+        if layer > 0.0:
+            f = float(self._cont_law.evaluate(w, vehicle_speed)) * theta  # type: ignore[arg-type]
+            f *= float(self._speed.friction_factor(vehicle_speed))
+            mu += layer * polach_adhesion_scalar(s_abs, f, *self._cont_factors)
+        return math.copysign(mu, creepage) if creepage != 0.0 else 0.0
 
     def limit(
         self,

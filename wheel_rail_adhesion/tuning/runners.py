@@ -15,7 +15,7 @@ import hashlib
 import json
 import sys
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from functools import cache
@@ -154,13 +154,21 @@ class LocalRunner:
 
     def run(self, tasks: Sequence[Task]) -> Iterator[tuple[int, dict[str, Any]]]:
         """(index, result) of every task, in completion order."""
+        return self.map(evaluate, [(str(t.bag.path), t.params) for t in tasks])
+
+    def map(
+        self,
+        function: Callable[..., Any],
+        arguments: Sequence[tuple[Any, ...]],
+        keys: Sequence[str] | None = None,
+    ) -> Iterator[tuple[int, Any]]:
+        """(index, ``function(*arguments[index])``) of every call, in completion order: any
+        top-level function of picklable arguments (``keys`` is for the Dask runner)."""
         if self._pool is None:
-            for i, task in enumerate(tasks):
-                yield i, evaluate(str(task.bag.path), task.params)
+            for i, args in enumerate(arguments):
+                yield i, function(*args)
             return
-        futures = {
-            self._pool.submit(evaluate, str(t.bag.path), t.params): i for i, t in enumerate(tasks)
-        }
+        futures = {self._pool.submit(function, *args): i for i, args in enumerate(arguments)}
         for future in as_completed(futures):
             yield futures[future], future.result()
 
@@ -190,13 +198,25 @@ class DaskRunner:
             self._client.close()
 
     def run(self, tasks: Sequence[Task]) -> Iterator[tuple[int, dict[str, Any]]]:
+        """(index, result) of every task, in completion order."""
+        arguments = [(str(t.bag.path), t.params) for t in tasks]
+        return self.map(evaluate, arguments, [f"tune-evaluate-{t.key}" for t in tasks])
+
+    def map(
+        self,
+        function: Callable[..., Any],
+        arguments: Sequence[tuple[Any, ...]],
+        keys: Sequence[str] | None = None,
+    ) -> Iterator[tuple[int, Any]]:
+        """(index, ``function(*arguments[index])``) of every call, in completion order;
+        ``keys`` name the Dask tasks (a key already on the cluster is not run again)."""
         from distributed import as_completed as dask_completed
 
         futures = [
-            self._client.submit(
-                evaluate, str(t.bag.path), t.params, key=f"tune-evaluate-{t.key}", pure=True
-            )
-            for t in tasks
+            self._client.submit(function, *args, key=key, pure=True)
+            if key is not None
+            else self._client.submit(function, *args, pure=False)
+            for args, key in zip(arguments, keys or [None] * len(arguments), strict=True)
         ]
         index = {f.key: i for i, f in enumerate(futures)}
         try:

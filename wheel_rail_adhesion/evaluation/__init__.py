@@ -1,0 +1,1 @@
+"""The scenario matrix: simulated rig tests through the default estimator, scored."""
