@@ -110,7 +110,6 @@ def _slip_control_dry_to_wet() -> SimulationConfig:
     )
 
 
-def _speed_ramp_wet() -> SimulationConfig:
 def _traction_sweep_dry() -> SimulationConfig:
     """The dry sweep with the creepage target negated: the motor drives the wheel."""
     sweep = sweep_profile()
@@ -136,6 +135,7 @@ def _anti_slip_cycling_wet() -> SimulationConfig:
     )
 
 
+def _speed_ramp_wet() -> SimulationConfig:
     sweeps: list[tuple[float, float]] = []
     for start in (3.0, 11.5, 20.0):  # three creepage sweeps 0 -> 0.08 -> 0 of 8 s each
         sweeps += [
@@ -204,7 +204,6 @@ def _build() -> dict[str, Scenario]:
             _speed_ramp_wet(),
         ),
         Scenario(
-        Scenario(
             "sweep_traction_dry_120",
             "motoring sweep (traction, s < 0) to -0.3, dry rail, 120 km/h: a negative "
             "brake torque drives the wheel, which spins past the adhesion peak",
@@ -216,6 +215,7 @@ def _build() -> dict[str, Scenario]:
             "-0.1 (past the peak) and back every 2.5 s",
             _anti_slip_cycling_wet(),
         ),
+        Scenario(
             "sweep_no_effect",
             "wet sweep at 120 km/h without effects (control case of sweep_with_cleaning)",
             _sweep(120.0, wet, none, 109),

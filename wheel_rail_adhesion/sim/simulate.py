@@ -43,8 +43,8 @@ from wheel_rail_adhesion.estimation.samples import (
     CHANNELS,
     VEHICLE_SPEED,
     WHEEL_SPEED,
-)
     Sample,
+)
 from wheel_rail_adhesion.sim.scenarios import apply_overrides, get_scenario
 from wheel_rail_adhesion.sim.simulator import TRUTH_COLUMNS, SimulationResult, simulate
 
@@ -102,7 +102,6 @@ def recording_messages(
     return [(topic, msgtype, receive_ns, message) for receive_ns, topic, msgtype, message in rows]
 
 
-def _message(channel: str, stamp_ns: int, value: float, axle: str, store: Any) -> object:
 def recording_samples(result: SimulationResult, *, axle: str) -> list[Sample]:
     """The samples a replay of the recording of ``result`` reads, without writing it.
 
@@ -131,6 +130,7 @@ def recording_samples(result: SimulationResult, *, axle: str) -> list[Sample]:
     ]
 
 
+def _message(channel: str, stamp_ns: int, value: float, axle: str, store: Any) -> object:
     if channel == WHEEL_SPEED:
         return joint_state_message(
             stamp_ns=stamp_ns, names=[axle], velocity=[value], frame_id=axle, typestore=store
