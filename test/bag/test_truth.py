@@ -62,8 +62,12 @@ def test_a_truth_file_without_a_column_is_refused(tmp_path) -> None:
 
 def test_only_simulated_recordings_have_a_truth(tmp_path) -> None:
     assert truth_beside(tmp_path) is None
-    write_truth(tmp_path / "truth.csv", np.array([0.0, 1.0]), np.array([0.0, 0.0]))
-    assert truth_beside(tmp_path) is not None
+    write_truth(tmp_path / "truth.csv", np.array([0.0, 1.0]), np.array([0.0, 0.02]), 0.35)
+    truth = truth_beside(tmp_path)
+    assert truth is not None
+    assert truth.t.tolist() == [0.0, 1.0] and truth.creepage.tolist() == [0.0, 0.02]
+    assert truth.adhesion_limit.tolist() == [0.35, 0.35]
+    assert truth.optimal_creepage.tolist() == [0.01, 0.01] and truth.adhesion.tolist() == [0.2, 0.2]
 
 
 def test_no_estimates_no_score(tmp_path) -> None:

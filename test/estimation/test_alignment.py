@@ -74,9 +74,14 @@ def test_holds_after_the_alignment_delay_and_flags_stale() -> None:
     assert [a.stamp for a in out] == [0.01]
     assert out[0].vehicle_speed == 30.0 and out[0].stale == ()
     out = feed(al, [wheel(0.5)])  # 0.5 s without V or T_b: stale
-    assert out[-1].stamp == 0.045 or out  # earlier ones released
+    # the earlier ones are released, held from V and T_b at 0.0 s (within the timeout)
+    assert [(a.stamp, a.vehicle_speed, a.brake_torque, a.stale) for a in out] == [
+        (0.02, 30.0, 100.0, ()),
+        (0.045, 30.0, 100.0, ()),
+    ]
     late = feed(al, [wheel(0.6)])
-    assert late and set(late[-1].stale) == {VEHICLE_SPEED, BRAKE_TORQUE}
+    assert [a.stamp for a in late] == [0.5]
+    assert set(late[0].stale) == {VEHICLE_SPEED, BRAKE_TORQUE}
 
 
 @pytest.mark.parametrize(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import claims
 import numpy as np
 import pytest
 from conftest import BAGS, RECORDINGS, clean_run, recording_samples, run_estimator
@@ -23,10 +24,11 @@ def estimates(outputs) -> list[AdhesionEstimate]:
 @pytest.mark.parametrize("name", RECORDINGS)
 def test_limit_accuracy_and_honest_sigma(name: str, law: str) -> None:
     scores = score_limits(estimates(clean_run(name, law)), load_truth(BAGS / name / "truth.csv"))
+    claim = claims.accuracy(name, law)  # the README's row
     assert scores.samples_excited > 100 and scores.samples_unexcited > 50
-    assert scores.median_error_excited <= 0.03
-    assert scores.coverage_excited >= 0.90
-    assert scores.coverage_unexcited >= 0.80
+    assert scores.median_error_excited <= claims.error_bound(claim.median_error_excited)
+    assert scores.coverage_excited >= claims.coverage_bound(claim.coverage_excited)
+    assert scores.coverage_unexcited >= claims.coverage_bound(claim.coverage_before)
 
 
 @pytest.mark.parametrize("law", LAWS)
@@ -38,9 +40,10 @@ def test_follows_dry_to_wet_within_one_second(law: str) -> None:
     error, _ = limit_errors(est, truth)
     stamps = np.array([e.stamp for e in est])
     after = stamps >= water_on + 1.0
+    claim = claims.dry_to_wet(law)
     assert after.any()
-    assert error[np.argmax(after)] <= 0.15
-    assert np.all(error[after] <= 0.15)  # and it stays there
+    assert error[np.argmax(after)] <= claims.error_bound(claim.error_one_second_after)
+    assert np.all(error[after] <= claims.error_bound(claim.error_max_after))  # and stays there
 
 
 def test_sigma_large_before_excitation_small_after() -> None:
@@ -57,8 +60,9 @@ def test_wheel_speed_spikes_move_the_limit_less_than_one_percent(name: str) -> N
     samples = list(recording_samples(name))
     rng = np.random.default_rng(7)
     wheel = [i for i, s in enumerate(samples) if s.channel == WHEEL_SPEED]
-    for i in rng.choice(wheel, size=60, replace=False):
-        samples[i] = replace(samples[i], value=samples[i].value + 20.0 * rng.choice([-1, 1]))
+    for i in rng.choice(wheel, size=claims.SPIKES, replace=False):
+        kick = claims.SPIKE_SIZE * rng.choice([-1, 1])
+        samples[i] = replace(samples[i], value=samples[i].value + kick)
     spiky, estimator = run_estimator(name, samples)
     assert estimator.counters["spike"] >= 55
     clean = [e for e in estimates(clean_run(name, "polach_exponential")) if e.status == "ok"]
@@ -69,7 +73,7 @@ def test_wheel_speed_spikes_move_the_limit_less_than_one_percent(name: str) -> N
     v_clean = np.array([e.adhesion_limit for e in clean])
     deviation = np.abs(np.interp(t_clean, t_spiky, v_spiky) - v_clean) / v_clean
     assert len(clean) > 300
-    assert deviation.max() < 0.01
+    assert deviation.max() < claims.SPIKE_DEVIATION
 
 
 def test_stale_brake_torque_publishes_no_limit_and_recovers() -> None:
@@ -106,11 +110,15 @@ def test_stale_wheel_speed_is_reported_from_the_data_clock() -> None:
 def test_unknown_axle_and_nan_are_counted_not_fatal() -> None:
     name = "rig_wet_200kmh"
     samples = list(recording_samples(name))
-    samples[500] = replace(samples[500], axle="wheelset_9")
-    samples[501] = replace(samples[501], value=float("nan"))
+    i = next(i for i in range(500, len(samples)) if samples[i].channel == WHEEL_SPEED)
+    j = next(j for j in range(i + 1, len(samples)) if samples[j].channel == BRAKE_TORQUE)
+    samples[i] = replace(samples[i], axle="wheelset_9")
+    samples[j] = replace(samples[j], value=float("nan"))
     out, estimator = run_estimator(name, samples)
-    assert estimator.counters["unknown_axle"] + estimator.counters["non_finite"] >= 1
-    assert len(estimates(out)) > 1400
+    assert estimator.counters["unknown_axle"] == 1  # each refused for its own reason
+    assert estimator.counters["non_finite"] == 1
+    clean = estimates(clean_run(name, "polach_exponential"))
+    assert len(estimates(out)) == len(clean) > 1400  # the two refusals cost no estimate
 
 
 def test_the_key_table_defaults_are_the_configuration_defaults() -> None:
@@ -150,6 +158,11 @@ def test_the_water_is_reported_as_a_change_of_surface() -> None:
     truth = load_truth(BAGS / name / "truth.csv")
     water_on = truth.t[np.argmax(truth.columns["h"] > 0.5)]
     outputs, estimator = run_estimator(name, recording_samples(name))
-    flagged = [e.stamp for e in estimates(outputs) if e.surface_change]
+    flagged = np.array([e.stamp for e in estimates(outputs) if e.surface_change]) - water_on
     assert estimator.counters["surface_changes"] == len(flagged) >= 1
-    assert any(water_on <= t <= water_on + 0.5 for t in flagged)  # within half a second
+    after = flagged[flagged >= 0.0]
+    assert after.size and after[0] <= claims.error_bound(claims.SURFACE_FLAG_DELAY)
+    in_window = flagged[(flagged >= 0.0) & (flagged <= claims.SURFACE_FLAG_WINDOW)]
+    assert in_window.size <= claims.SURFACE_FLAGS_IN_WINDOW_MAX
+    false = flagged.size - in_window.size  # before the water, or long after it
+    assert false <= claims.FALSE_SURFACE_FLAGS_MAX, flagged

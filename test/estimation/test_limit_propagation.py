@@ -120,8 +120,35 @@ def test_spread_of_the_limit_grows_with_the_covariance() -> None:
 
 def test_a_law_constant_in_sliding_speed_broadcasts_to_the_grid() -> None:
     curve = CreepCurve("coulomb", CONTACT)
-    lim = LimitPropagator(curve).propagate(curve.prior_mean(), np.eye(curve.dim) * 1e-3, 30.0)
-    assert np.isfinite(lim.adhesion_limit) and lim.adhesion_limit > 0.0
+    params = {"c": 0.3, "k_A": 0.7, "k_S": 0.25}
+    lim = LimitPropagator(curve).propagate(
+        _unbounded(curve, params), np.eye(curve.dim) * 1e-12, 30.0
+    )
+    # Coulomb's curve never falls: the limit lies at the grid's last creepage, just below c,
+    # between the curve's own numpy values at the last two grid points
+    assert lim.optimal_creepage == pytest.approx(0.4)
+    grid = propagator_grid(curve)
+    last_two = curve.adhesion(_unbounded(curve, params), grid[-2:], 30.0)
+    assert last_two[0] < lim.adhesion_limit <= last_two[1] < 0.3
+    assert lim.adhesion_limit_std < 1e-5
+
+
+def propagator_grid(curve: CreepCurve) -> np.ndarray:
+    """The creepage grid [-] of the propagator's peak search."""
+    return LimitPropagator(curve)._grid
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="limit_propagation._parabolic_peak: at a vertex clipped to the grid's end it "
+    "returns m + (r - l)/4, the vertex formula, not the parabola's value r there",
+)
+def test_a_curve_rising_to_the_grid_end_has_its_last_grid_value_as_limit() -> None:
+    curve = CreepCurve("coulomb", CONTACT)
+    u = _unbounded(curve, {"c": 0.3, "k_A": 0.7, "k_S": 0.25})
+    lim = LimitPropagator(curve).propagate(u, np.eye(curve.dim) * 1e-12, 30.0)
+    expected = float(curve.adhesion(u, propagator_grid(curve)[-1], 30.0))
+    assert lim.adhesion_limit == pytest.approx(expected, rel=1e-6)
 
 
 def test_a_covariance_made_indefinite_by_rounding_is_nudged() -> None:
@@ -131,7 +158,10 @@ def test_a_covariance_made_indefinite_by_rounding_is_nudged() -> None:
     v = np.full(curve.dim, 0.1)
     singular = np.outer(v, v) - 1e-15 * np.eye(curve.dim)  # rank one, a hair below zero
     lim = propagator.propagate(mean, singular, 30.0)
-    assert np.isfinite(lim.adhesion_limit) and np.isfinite(lim.adhesion_limit_std)
+    exact = propagator.propagate(mean, np.outer(v, v), 30.0)  # the same, exactly rank one
+    assert lim.adhesion_limit == pytest.approx(exact.adhesion_limit, rel=1e-6)
+    assert lim.adhesion_limit_std == pytest.approx(exact.adhesion_limit_std, rel=1e-6)
+    assert lim.adhesion_limit_std > 0.01  # the spread along v is kept, not nudged away
 
 
 def test_friction_scale_is_a_law_with_scaled_friction() -> None:

@@ -218,7 +218,7 @@ def full_copy(tmp_path: Path) -> tuple[Path, Path]:
 
 
 def assert_one_line_error(result: subprocess.CompletedProcess[str], *needles: str) -> str:
-    assert result.returncode != 0, result.stdout
+    assert result.returncode == 2, (result.returncode, result.stderr)  # the README's status
     lines = result.stderr.splitlines()
     assert len(lines) == 1, result.stderr
     assert lines[0].startswith("wheel-rail-adhesion: error: ")

@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+import claims
 import pytest
 from conftest import BAGS
 
@@ -86,7 +87,8 @@ def test_tuned_settings_lower_the_score_on_the_held_out_recording(
     print(f"\nheld out {held}: tuned {report['before']} -> {report['after']}\n{figures(result)}")
     (row,) = report["held_out"]["recordings"]
     assert row["name"] == held
-    assert row["after"]["score"] < row["before"]["score"] - 0.3
+    gain = row["before"]["score"] - row["after"]["score"]
+    assert gain >= claims.tune_gain_bound(claims.held_out(held))  # the README's figures
     assert row["after"]["truth"]["median_error_excited"] < 0.05
     trained = report["tuned_on"]["pooled"]["after"]["score"]
     best = min(t["score"] for t in report["trials"])
