@@ -75,3 +75,101 @@ def test_usage_errors_exit_2_with_one_line(argv: list[str], capsys) -> None:
 def test_help_exits_0(capsys) -> None:
     assert main(["--help"]) == 0
     assert "curves" in capsys.readouterr().out
+
+
+# --- user errors and bugs ------------------------------------------------------------------
+
+
+def _bug(*_args: object, **_kwargs: object) -> None:
+    raise ValueError("a bug: not the user's")
+
+
+def test_a_bug_inside_a_command_keeps_its_traceback(tmp_path: Path, monkeypatch) -> None:
+    """A plain ValueError from inside a command is a bug: main lets it through."""
+    from wheel_rail_adhesion.physics import review_case
+
+    monkeypatch.setattr(review_case, "write_case_study", _bug)
+    with pytest.raises(ValueError, match="a bug"):
+        main(["curves", "--case", "review-190", "--out", str(tmp_path)])
+
+
+def test_a_bug_prints_a_traceback_and_exits_1(tmp_path: Path) -> None:
+    code = (
+        "import sys\n"
+        "from wheel_rail_adhesion.physics import review_case\n"
+        "def bug(*a, **k):\n"
+        "    raise KeyError('a bug')\n"
+        "review_case.write_case_study = bug\n"
+        "from wheel_rail_adhesion.cli.main import main\n"
+        f"sys.exit(main(['curves', '--case', 'review-190', '--out', {str(tmp_path)!r}]))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    result = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 1
+    assert "Traceback (most recent call last)" in result.stderr
+    assert "KeyError: 'a bug'" in result.stderr
+    assert "wheel-rail-adhesion: error:" not in result.stderr
+
+
+def test_an_os_error_off_the_users_paths_keeps_its_traceback(tmp_path: Path, monkeypatch) -> None:
+    from wheel_rail_adhesion.physics import review_case
+
+    def internal(*_args: object, **_kwargs: object) -> None:
+        raise FileNotFoundError(2, "No such file or directory", "/nonexistent-package-data/x")
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(review_case, "write_case_study", internal)
+    with pytest.raises(FileNotFoundError):
+        main(["curves", "--case", "review-190", "--out", str(tmp_path / "out")])
+
+
+def test_an_os_error_on_the_users_path_is_one_line(tmp_path: Path, monkeypatch, capsys) -> None:
+    from wheel_rail_adhesion.physics import review_case
+
+    out = tmp_path / "out"
+
+    def denied(*_args: object, **_kwargs: object) -> None:
+        raise PermissionError(13, "Permission denied", str(out / "curves.csv"))
+
+    monkeypatch.setattr(review_case, "write_case_study", denied)
+    assert main(["curves", "--case", "review-190", "--out", str(out)]) == 2
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("wheel-rail-adhesion: error: ") and "Permission denied" in line
+
+
+def test_an_adhesion_error_is_one_line(tmp_path: Path, monkeypatch, capsys) -> None:
+    from wheel_rail_adhesion.errors import ConfigurationError
+    from wheel_rail_adhesion.physics import review_case
+
+    def refused(*_args: object, **_kwargs: object) -> None:
+        raise ConfigurationError("rig parameter wheel_radius must be positive")
+
+    monkeypatch.setattr(review_case, "write_case_study", refused)
+    assert main(["curves", "--case", "review-190", "--out", str(tmp_path)]) == 2
+    assert capsys.readouterr().err == (
+        "wheel-rail-adhesion: error: rig parameter wheel_radius must be positive\n"
+    )
+
+
+def test_help_imports_no_command_dependency() -> None:
+    """``--help`` loads the CLI modules and errors only: no numpy, matplotlib, dask, rosbags,
+    rclpy, no other module of the package."""
+    code = (
+        "import sys\n"
+        "from wheel_rail_adhesion.cli.main import main\n"
+        "assert main(['--help']) == 0\n"
+        "heavy = sorted(m for m in sys.modules if m.split('.')[0] in "
+        "{'numpy', 'scipy', 'matplotlib', 'dask', 'distributed', 'numba', 'rosbags', "
+        "'rclpy', 'filterpy', 'yaml'})\n"
+        "package = sorted(m for m in sys.modules if m.startswith('wheel_rail_adhesion.') "
+        "and not m.startswith('wheel_rail_adhesion.cli'))\n"
+        "print(heavy, package)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    result = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines()[-1] == "[] ['wheel_rail_adhesion.errors']"

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
+from wheel_rail_adhesion.errors import ConfigurationError, RecordingError
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.estimator import (
     NO_EFFECT,
@@ -91,7 +92,7 @@ def measure(
     )
     pairs = [m for m in estimator.measurements(samples, axle) if abs(m.creepage) >= MIN_CREEPAGE]
     if len(pairs) < 4 * CV_FOLDS:
-        raise ValueError(
+        raise RecordingError(
             f"axle {axle}: only {len(pairs)} measurements with creepage; "
             "the recording has no braking or traction to analyse"
         )
@@ -315,7 +316,7 @@ def analyze_samples(
     names = list(EFFECTS) if candidates is None else list(candidates)
     unknown = [n for n in names if n not in EFFECTS]
     if unknown:
-        raise ValueError(f"unknown effect(s) {unknown}; known: {', '.join(EFFECTS)}")
+        raise ConfigurationError(f"unknown effect(s) {unknown}; known: {', '.join(EFFECTS)}")
     scores: dict[str, CandidateScore] = {}
     for name in names:
         if name == SensorDelay.name:  # an effect on the measurement: re-measure

@@ -27,6 +27,7 @@ from wheel_rail_adhesion.bag.reader import open_recording
 from wheel_rail_adhesion.bag.truth import Truth, truth_beside
 from wheel_rail_adhesion.config.loading import load_configuration
 from wheel_rail_adhesion.config.rig_sheet import params_file_text
+from wheel_rail_adhesion.errors import UsageError
 from wheel_rail_adhesion.estimation.estimator import PRIOR_PREFIX
 from wheel_rail_adhesion.physics.effects import EFFECTS
 
@@ -43,7 +44,7 @@ def run_analysis(
     rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
     law = config.friction_law
     if law == "auto":
-        raise ValueError("analyze fits one law; choose one with --law (e.g. polach_exponential)")
+        raise UsageError("analyze fits one law; choose one with --law (e.g. polach_exponential)")
     samples = list(recording.samples())
     analysis = analyze_samples(samples, rig, law=law, config=config)
     truth = truth_beside(bag)

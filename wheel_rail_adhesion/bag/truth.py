@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from wheel_rail_adhesion.errors import RecordingError
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 
 Array = NDArray[np.float64]
@@ -46,7 +47,7 @@ def load_truth(path: str | Path) -> Truth:
     data = np.genfromtxt(path, delimiter=",", names=True)
     missing = [c for c in TRUTH_COLUMNS if c not in (data.dtype.names or ())]
     if missing:
-        raise ValueError(f"{path}: truth.csv lacks column(s) {', '.join(missing)}")
+        raise RecordingError(f"{path}: truth.csv lacks column(s) {', '.join(missing)}")
     cols = {name: np.asarray(data[name], dtype=float) for name in data.dtype.names}
     return Truth(cols["t"], cols["s"], cols["mu"], cols["mu_max"], cols["s_opt"], cols)
 

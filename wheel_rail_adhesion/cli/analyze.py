@@ -35,13 +35,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def user_errors() -> tuple[type[Exception], ...]:
-    """The errors reported in one line besides ValueError and OSError."""
-    from wheel_rail_adhesion.errors import RecordingError
-
-    return (RecordingError,)
-
-
 def run(args: argparse.Namespace) -> int:
     """Analyse ``args.bag``, print the summary line."""
     from wheel_rail_adhesion.analysis.report import run_analysis, summary_line

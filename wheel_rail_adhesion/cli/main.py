@@ -5,25 +5,28 @@ This module is the parser and the dispatch; each command is a module of this pac
 
 - ``HELP``: its one line in ``wheel-rail-adhesion --help``;
 - ``add_arguments(parser)``: its description and arguments;
-- ``run(args)``: the work, returning the exit status;
-- optionally ``user_errors()``: its own exception types reported as user errors.
+- ``run(args)``: the work, returning the exit status.
 
 The command modules import only the standard library when loaded; the package's modules
 (and numpy, matplotlib, dask, the compiled kernels) are imported by ``add_arguments`` and
 ``run`` of the command given, so ``wheel-rail-adhesion --help`` loads none of them. Only
 the chosen command's arguments are built.
 
-User errors - bad arguments, ValueError, OSError or a command's own ``user_errors`` -
-print one line ``wheel-rail-adhesion: error: <message>`` to stderr and exit with status
-2; anything else is a bug and keeps its traceback.
+User errors - bad arguments, an :class:`~wheel_rail_adhesion.errors.AdhesionError`, or an
+``OSError`` on one of the user's own paths (a path argument of the command or a file below
+one, or below the working directory, where the default outputs go) - print one line
+``wheel-rail-adhesion: error: <message>`` to stderr and exit with status 2. Anything else
+is a bug and keeps its traceback (status 1).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from types import ModuleType
 from typing import NoReturn
 
@@ -31,7 +34,7 @@ PROG = "wheel-rail-adhesion"
 EXIT_USAGE = 2
 """Exit status of user errors (as argparse's)."""
 
-COMMANDS: tuple[str, ...] = ("curves", "replay", "simulate", "analyze", "tune", "evaluate")
+COMMANDS: tuple[str, ...] = ("curves", "replay", "simulate", "analyze", "tune")
 """Every command: ``wheel_rail_adhesion.cli.<name>`` implements ``<name>``."""
 
 
@@ -77,18 +80,45 @@ def _command_of(argv: Sequence[str]) -> str | None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line ``argv`` (default: sys.argv[1:]); return the exit status."""
+    from wheel_rail_adhesion.errors import AdhesionError
+
     argv = list(sys.argv[1:] if argv is None else argv)
-    command = _command_of(argv)
     try:
-        args = build_parser(command).parse_args(argv)
-        module = command_module(args.command)
-        user_errors = (ValueError, OSError, *getattr(module, "user_errors", tuple)())
+        args = build_parser(_command_of(argv)).parse_args(argv)
         try:
             return int(args.run(args))
-        except user_errors as exc:
+        except AdhesionError as exc:
+            _fail(str(exc) or type(exc).__name__)
+        except OSError as exc:
+            if not _on_user_path(exc, _user_paths(args)):
+                raise
             _fail(str(exc) or type(exc).__name__)
     except SystemExit as exc:  # argparse's --help / errors and _fail
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+
+
+def _user_paths(args: argparse.Namespace) -> list[Path]:
+    """The paths the user gave the command (its Path arguments) and the working directory."""
+    given: list[Path] = [Path.cwd()]
+    for value in vars(args).values():
+        for item in value if isinstance(value, list | tuple) else (value,):
+            if isinstance(item, Path):
+                given.append(item)
+    return [p.resolve() for p in given]
+
+
+def _on_user_path(exc: OSError, paths: Sequence[Path]) -> bool:
+    """True when ``exc`` names a file that is one of ``paths`` or lies below one."""
+    for name in (exc.filename, exc.filename2):
+        if name is None:
+            continue
+        try:
+            path = Path(os.fsdecode(name)).resolve()
+        except (TypeError, ValueError, OSError):
+            continue
+        if any(path == p or p in path.parents for p in paths):
+            return True
+    return False
 
 
 if __name__ == "__main__":

@@ -44,14 +44,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def user_errors() -> tuple[type[Exception], ...]:
-    """The errors reported in one line besides ValueError and OSError."""
-    from wheel_rail_adhesion.errors import RecordingError
-    from wheel_rail_adhesion.replay.run import ReplayError
-
-    return (ReplayError, RecordingError)
-
-
 def run(args: argparse.Namespace) -> int:
     """Replay ``args.bag``, print the warnings and the summary."""
     from wheel_rail_adhesion.replay.run import format_summary, replay

@@ -40,6 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """List the scenarios or write one recording."""
+    from wheel_rail_adhesion.errors import UsageError
     from wheel_rail_adhesion.sim.scenarios import SCENARIOS
     from wheel_rail_adhesion.sim.simulate import parse_overrides, simulate_to_bag
 
@@ -49,9 +50,9 @@ def run(args: argparse.Namespace) -> int:
             print(f"{name:<{width}}  {scenario.description}")
         return 0
     if not args.scenario:
-        raise ValueError(f"simulate: give a SCENARIO (one of {', '.join(SCENARIOS)}) or --list")
+        raise UsageError(f"simulate: give a SCENARIO (one of {', '.join(SCENARIOS)}) or --list")
     if args.out is None:
-        raise ValueError("simulate: --out BAG is required")
+        raise UsageError("simulate: --out BAG is required")
     overrides = parse_overrides(args.overrides)
     path = simulate_to_bag(args.scenario, args.out, seed=args.seed, overrides=overrides)
     print(f"wrote {path} ({args.scenario})")

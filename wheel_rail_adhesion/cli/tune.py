@@ -88,13 +88,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
-def user_errors() -> tuple[type[Exception], ...]:
-    """The errors reported in one line besides ValueError and OSError."""
-    from wheel_rail_adhesion.errors import RecordingError, TuneError
-
-    return (TuneError, RecordingError)
-
-
 def run(args: argparse.Namespace) -> int:
     """Tune, print the summary."""
     from wheel_rail_adhesion.tuning.report import format_summary

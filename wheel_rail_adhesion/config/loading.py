@@ -15,12 +15,13 @@ from typing import TYPE_CHECKING, Any
 
 from wheel_rail_adhesion.config.keys import ESTIMATOR_KEYS, invalid_values
 from wheel_rail_adhesion.config.rig_sheet import RIG_KEYS, load_params_file
+from wheel_rail_adhesion.errors import ConfigurationError
 
 if TYPE_CHECKING:
     from wheel_rail_adhesion.config.rig_sheet import RigParameters
     from wheel_rail_adhesion.estimation.estimator import EstimatorConfig
 
-# The estimator is imported where used: the CLI imports this module to build its parsers.
+# The estimator is imported where used.
 
 
 def load_configuration(
@@ -35,7 +36,7 @@ def load_configuration(
     try:
         return RigParameters.from_params(values), EstimatorConfig.from_params(values)
     except ValueError as err:
-        raise ValueError(f"{_params_file(bag, params)}: {err}") from None
+        raise ConfigurationError(f"{_params_file(bag, params)}: {err}") from None
 
 
 def configuration_values(bag: Path, params: Path | None, law: str | None) -> dict[str, Any]:
@@ -60,7 +61,7 @@ def configuration_values(bag: Path, params: Path | None, law: str | None) -> dic
     if law is not None:
         values["friction_law"] = law
     if invalid := invalid_values(values):
-        raise ValueError(f"{params}: {'; '.join(invalid)}")
+        raise ConfigurationError(f"{params}: {'; '.join(invalid)}")
     return values
 
 
@@ -72,7 +73,7 @@ def _params_file(bag: Path, params: Path | None) -> Path:
         return params
     sheet = bag / RIG_FILE_NAME
     if not sheet.is_file():
-        raise ValueError(
+        raise ConfigurationError(
             f"{bag}: no {RIG_FILE_NAME} beside metadata.yaml; "
             "pass the rig's parameter sheet with --params <rig.yaml>"
         )

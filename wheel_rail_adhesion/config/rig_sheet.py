@@ -19,15 +19,13 @@ from typing import Any
 
 import yaml
 
+from wheel_rail_adhesion.errors import ConfigurationError, ParamsFileError
+
 DEFAULT_NODE_NAME = "adhesion_estimator"
 """Node name whose ``ros__parameters`` section a params file is read from."""
 
 _WILDCARD_SECTIONS = ("/**", "**")
 """Node sections that apply to every node (rclpy accepts ``/**``)."""
-
-
-class ParamsFileError(ValueError):
-    """A params file is missing, is not valid YAML or has no section for the node."""
 
 
 class _ParamsLoader(yaml.SafeLoader):
@@ -84,10 +82,12 @@ class RigParameters:
         naming the key.
         """
         if not isinstance(params, Mapping):
-            raise ValueError(f"rig parameters must be a mapping, got {type(params).__name__}")
+            raise ConfigurationError(
+                f"rig parameters must be a mapping, got {type(params).__name__}"
+            )
         missing = [name for name in RIG_KEYS if name not in params]
         if missing:
-            raise ValueError(f"rig parameters: missing key(s) {', '.join(missing)}")
+            raise ConfigurationError(f"rig parameters: missing key(s) {', '.join(missing)}")
         values: dict[str, Any] = {key: _as_float(key, params[key]) for key in _FLOAT_KEYS}
         values["contacts_per_axle"] = _as_int("contacts_per_axle", params["contacts_per_axle"])
         values["axles"] = _as_axles(params["axles"])
@@ -100,7 +100,7 @@ class RigParameters:
         try:
             return cls.from_params(params)
         except ValueError as err:
-            raise ValueError(f"{path}: {err}") from None
+            raise ConfigurationError(f"{path}: {err}") from None
 
     def to_params(self) -> dict[str, Any]:
         """The rig keys as a plain parameter mapping (``axles`` as a list, as ROS wants)."""
@@ -241,18 +241,18 @@ def _flatten(mapping: Mapping[Any, Any], *, where: str, prefix: str = "") -> dic
 def _as_float(key: str, value: Any) -> float:
     """``value`` as a float; bools and strings are rejected (ROS types are strict too)."""
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ValueError(f"rig parameter {key} must be a number, got {value!r}")
+        raise ConfigurationError(f"rig parameter {key} must be a number, got {value!r}")
     return float(value)
 
 
 def _as_int(key: str, value: Any) -> int:
     """``value`` as an int; a float with an integral value is accepted (``2.0``)."""
     if isinstance(value, bool):
-        raise ValueError(f"rig parameter {key} must be an integer, got {value!r}")
+        raise ConfigurationError(f"rig parameter {key} must be an integer, got {value!r}")
     if isinstance(value, float) and value.is_integer():
         return int(value)
     if not isinstance(value, int):
-        raise ValueError(f"rig parameter {key} must be an integer, got {value!r}")
+        raise ConfigurationError(f"rig parameter {key} must be an integer, got {value!r}")
     return value
 
 
@@ -261,34 +261,34 @@ def _as_axles(value: Any) -> tuple[str, ...]:
     if isinstance(value, str):
         return (value,)
     if not isinstance(value, list | tuple):
-        raise ValueError(f"rig parameter axles must be a list of names, got {value!r}")
+        raise ConfigurationError(f"rig parameter axles must be a list of names, got {value!r}")
     return tuple(value)
 
 
 def _check_positive_finite(key: str, value: Any) -> None:
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ValueError(f"rig parameter {key} must be a number, got {value!r}")
+        raise ConfigurationError(f"rig parameter {key} must be a number, got {value!r}")
     if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"rig parameter {key} must be positive and finite, got {value!r}")
+        raise ConfigurationError(f"rig parameter {key} must be positive and finite, got {value!r}")
 
 
 def _check_positive_int(key: str, value: Any) -> None:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise ValueError(f"rig parameter {key} must be an integer, got {value!r}")
+        raise ConfigurationError(f"rig parameter {key} must be an integer, got {value!r}")
     if value < 1:
-        raise ValueError(f"rig parameter {key} must be at least 1, got {value!r}")
+        raise ConfigurationError(f"rig parameter {key} must be at least 1, got {value!r}")
 
 
 def _check_axles(axles: Any) -> None:
     if not isinstance(axles, tuple):
-        raise ValueError(f"rig parameter axles must be a tuple of names, got {axles!r}")
+        raise ConfigurationError(f"rig parameter axles must be a tuple of names, got {axles!r}")
     if not axles:
-        raise ValueError("rig parameter axles must name at least one axle")
+        raise ConfigurationError("rig parameter axles must name at least one axle")
     for name in axles:
         if not isinstance(name, str) or not name.strip():
-            raise ValueError(
+            raise ConfigurationError(
                 f"rig parameter axles: each name must be a non-empty string, got {name!r}"
             )
     duplicates = sorted({name for name in axles if axles.count(name) > 1})
     if duplicates:
-        raise ValueError(f"rig parameter axles: duplicate name(s) {', '.join(duplicates)}")
+        raise ConfigurationError(f"rig parameter axles: duplicate name(s) {', '.join(duplicates)}")

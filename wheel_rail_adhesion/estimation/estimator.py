@@ -19,6 +19,7 @@ from typing import Any
 
 from wheel_rail_adhesion.config.keys import ESTIMATOR_KEYS
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
+from wheel_rail_adhesion.errors import ConfigurationError
 from wheel_rail_adhesion.estimation.alignment import AlignedSample, InputAligner
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.law_bank import LawBank
@@ -117,7 +118,7 @@ class EstimatorConfig:
     def __post_init__(self) -> None:
         if self.friction_law != AUTO and self.friction_law not in FRICTION_LAWS:
             known = ", ".join([AUTO, *sorted(FRICTION_LAWS)])
-            raise ValueError(f"unknown friction_law {self.friction_law!r}; known: {known}")
+            raise ConfigurationError(f"unknown friction_law {self.friction_law!r}; known: {known}")
         names = tuple(dict.fromkeys(n for n in (self.effect, *self.effects) if n != NO_EFFECT))
         object.__setattr__(self, "effects", names)  # frozen: normalised once, here
         object.__setattr__(self, "effect", names[0] if names else NO_EFFECT)
@@ -127,13 +128,13 @@ class EstimatorConfig:
         for name in names:
             if name not in EFFECTS:
                 known = ", ".join([NO_EFFECT, *EFFECTS])
-                raise ValueError(f"unknown effect {name!r}; known: {known}")
+                raise ConfigurationError(f"unknown effect {name!r}; known: {known}")
             effect = EFFECTS[name]
             if not effect.changes_prediction:  # the delays are fields of their own
                 continue
             missing = [k for k in effect.keys if k not in self.effect_parameters]
             if missing:
-                raise ValueError(f"effect {name} needs {', '.join(missing)}")
+                raise ConfigurationError(f"effect {name} needs {', '.join(missing)}")
             for p in (*effect.parameters, *effect.fixed):
                 p.check(self.effect_parameters[p.name])
 
@@ -202,7 +203,7 @@ class EstimatorConfig:
                 plausibility=PlausibilityLimits(**bounds),
             )
         except TypeError as err:
-            raise ValueError(f"estimator parameters: {err}") from None
+            raise ConfigurationError(f"estimator parameters: {err}") from None
 
 
 @dataclass(frozen=True, slots=True)
@@ -436,7 +437,7 @@ class AdhesionEstimator:
         old, new = self.config.to_params(), config.to_params()
         structural = {k for k, v in new.items() if k not in _TUNING_KEYS and v != old[k]}
         if structural:
-            raise ValueError(f"cannot change {', '.join(sorted(structural))} while running")
+            raise ConfigurationError(f"cannot change {', '.join(sorted(structural))} while running")
         for axle in self.axles.values():
             axle.retune(config)
         self.gate.retune(config.noise)

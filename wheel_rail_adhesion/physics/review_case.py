@@ -33,6 +33,7 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
+from wheel_rail_adhesion.errors import UsageError
 from wheel_rail_adhesion.physics.contact import ContactPatch, hertz_contact
 from wheel_rail_adhesion.physics.friction_laws import FrictionLaw, make_friction_law
 from wheel_rail_adhesion.physics.polach import PolachModel
@@ -107,7 +108,7 @@ def get_case(case: str) -> Case:
     try:
         return CASES[case]
     except KeyError:
-        raise ValueError(f"unknown case {case!r}; known cases: {', '.join(CASES)}") from None
+        raise UsageError(f"unknown case {case!r}; known cases: {', '.join(CASES)}") from None
 
 
 def case_contact() -> ContactPatch:

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING
 
 from wheel_rail_adhesion.config.loading import load_configuration
 from wheel_rail_adhesion.config.rig_sheet import DEFAULT_NODE_NAME
+from wheel_rail_adhesion.errors import IncompleteReplayError, ReplayError
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.replay.writer import BAG_NAME, CSV_NAME, BackgroundWriter, WriterError
 from wheel_rail_adhesion.replay.writer import (
@@ -51,18 +52,6 @@ DIAGNOSTICS_PERIOD = 1.0
 """Data time between two /diagnostics reports in the output bag [s] (the node's default)."""
 NODE_NAME = DEFAULT_NODE_NAME
 """Name the diagnostics carry: the replay stands in for the node."""
-
-
-class ReplayError(Exception):
-    """The replay cannot run or was stopped; the message is one line saying why."""
-
-
-class IncompleteReplayError(ReplayError):
-    """The recording is damaged: its readable part was replayed and written (``summary``)."""
-
-    def __init__(self, message: str, *, summary: ReplaySummary) -> None:
-        super().__init__(message)
-        self.summary = summary
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, BinaryIO, NoReturn, TextIO
 
+from wheel_rail_adhesion.errors import WriterError
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 
 CSV_COLUMNS = (
@@ -55,10 +56,6 @@ batch instead of per estimate."""
 
 Message = tuple[str, int, bytes]
 """A serialised output message to write as it is: (topic, receive time [ns], CDR bytes)."""
-
-
-class WriterError(OSError):
-    """Writing the replay's files failed; the message is one line saying why."""
 
 
 class ReplayFiles:

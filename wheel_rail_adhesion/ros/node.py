@@ -69,7 +69,7 @@ from wheel_rail_adhesion.config.keys import (
     invalid_values,
 )
 from wheel_rail_adhesion.config.rig_sheet import DEFAULT_NODE_NAME, RigParameters
-from wheel_rail_adhesion.errors import MessageError
+from wheel_rail_adhesion.errors import MessageError, NodeConfigurationError
 from wheel_rail_adhesion.estimation.alignment import BACKWARD_JUMP
 from wheel_rail_adhesion.estimation.estimator import (
     AdhesionEstimate,
@@ -119,10 +119,6 @@ _TYPE_OF = {
     str: Parameter.Type.STRING,
     list: Parameter.Type.STRING_ARRAY,
 }
-
-
-class NodeConfigurationError(ValueError):
-    """The node's parameters cannot make an estimator; the text says which and why."""
 
 
 def descriptor_of(key: ConfigKey) -> tuple[Parameter.Type, ParameterDescriptor]:

@@ -26,6 +26,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
+from wheel_rail_adhesion.errors import ConfigurationError
 from wheel_rail_adhesion.sim.profiles import CreepageProfile, SpeedProfile, SupplySchedule
 from wheel_rail_adhesion.sim.simulator import RollerDrive, SimulationConfig
 from wheel_rail_adhesion.sim.true_contact import POLACH_DRY, POLACH_WET
@@ -233,7 +234,7 @@ def get_scenario(name: str) -> Scenario:
     try:
         return SCENARIOS[name]
     except KeyError:
-        raise ValueError(
+        raise ConfigurationError(
             f"unknown scenario {name!r}; known scenarios: {', '.join(SCENARIOS)}"
         ) from None
 
@@ -264,7 +265,7 @@ def _replace_path(obj: Any, parts: list[str], value: Any, path: str) -> Any:
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
         names = [f.name for f in dataclasses.fields(obj)]
         if head not in names:
-            raise ValueError(
+            raise ConfigurationError(
                 f"override {path!r}: {type(obj).__name__} has no field {head!r}; "
                 f"fields: {', '.join(names)}"
             )
@@ -275,7 +276,9 @@ def _replace_path(obj: Any, parts: list[str], value: Any, path: str) -> Any:
         current = obj.get(head)
         new = _replace_path(current, tail, value, path) if tail else _coerce(current, value)
         return {**obj, head: new}
-    raise ValueError(f"override {path!r}: cannot descend into {type(obj).__name__} at {head!r}")
+    raise ConfigurationError(
+        f"override {path!r}: cannot descend into {type(obj).__name__} at {head!r}"
+    )
 
 
 def _coerce(current: Any, value: Any) -> Any:

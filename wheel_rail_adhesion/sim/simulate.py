@@ -38,6 +38,7 @@ from wheel_rail_adhesion.bag.reader import (
 )
 from wheel_rail_adhesion.bag.truth import TRUTH_FILE_NAME
 from wheel_rail_adhesion.config.rig_sheet import RigParameters, params_file_text
+from wheel_rail_adhesion.errors import ConfigurationError, OutputExistsError, UsageError
 from wheel_rail_adhesion.estimation.samples import (
     BRAKE_TORQUE,
     CHANNELS,
@@ -68,10 +69,10 @@ def simulate_to_bag(
     """
     target = Path(out)
     if target.exists():
-        raise FileExistsError(f"{target}: exists already; choose a new recording folder")
+        raise OutputExistsError(f"{target}: exists already; choose a new recording folder")
     config = apply_overrides(get_scenario(scenario_name).config, overrides)
     if len(config.rig.axles) != 1:
-        raise ValueError(
+        raise ConfigurationError(
             f"the simulator models one braked wheelset; the rig sheet names "
             f"{len(config.rig.axles)} axles"
         )
@@ -172,9 +173,9 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
     for item in items:
         key, sep, text = item.partition("=")
         if not sep or not key.strip():
-            raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
+            raise UsageError(f"--set expects KEY=VALUE, got {item!r}")
         try:
             overrides[key.strip()] = yaml.safe_load(text)
         except yaml.YAMLError as err:
-            raise ValueError(f"--set {key}: cannot read value {text!r}: {err}") from None
+            raise UsageError(f"--set {key}: cannot read value {text!r}: {err}") from None
     return overrides

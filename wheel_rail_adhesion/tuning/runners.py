@@ -22,7 +22,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-from wheel_rail_adhesion.errors import TuneError
+from wheel_rail_adhesion.errors import TuneError, UsageError
 from wheel_rail_adhesion.tuning.score import SCORE_VERSION, evaluate
 
 
@@ -134,7 +134,7 @@ class LocalRunner:
 
     def __init__(self, workers: int) -> None:
         if workers < 1:
-            raise ValueError(f"--workers must be >= 1, got {workers}")
+            raise UsageError(f"--workers must be >= 1, got {workers}")
         self.workers = workers
         self._pool: ProcessPoolExecutor | None = None
         self.description = f"local, {workers} worker process(es)"

@@ -47,6 +47,7 @@ import numpy as np
 from scipy.stats import qmc
 
 from wheel_rail_adhesion.config.keys import ESTIMATOR_KEYS, ConfigKey
+from wheel_rail_adhesion.errors import ConfigurationError, UsageError
 
 SEARCH_DECADES = 2.0
 """Half-width of the log-scaled search box around the start value [decades]."""
@@ -158,20 +159,22 @@ def search_space(
             (no log scale around 0).
     """
     if not keys:
-        raise ValueError("no keys to tune")
+        raise ConfigurationError("no keys to tune")
     if len(set(keys)) != len(keys):
-        raise ValueError(f"tuned keys repeated: {', '.join(keys)}")
+        raise ConfigurationError(f"tuned keys repeated: {', '.join(keys)}")
     out = []
     factor = 10.0**decades
     for name in keys:
         if name not in CANDIDATE_KEYS:
-            raise ValueError(f"cannot tune {name!r}; tunable keys: {', '.join(CANDIDATE_KEYS)}")
+            raise ConfigurationError(
+                f"cannot tune {name!r}; tunable keys: {', '.join(CANDIDATE_KEYS)}"
+            )
         key = _KEYS[name]
         value = start.get(name, key.default)
         complement = name in _COMPLEMENT
         x = 1.0 - float(value) if complement else float(value)
         if not x > 0:
-            raise ValueError(
+            raise ConfigurationError(
                 f"cannot search {name} on a log scale around {value}; "
                 "start from a value inside its range"
             )
@@ -277,11 +280,11 @@ def optimise(
     order; it sees each distinct candidate once. Deterministic for a seed.
     """
     if candidates < 1 or rounds < 0:
-        raise ValueError("candidates must be >= 1 and rounds >= 0")
+        raise UsageError("candidates must be >= 1 and rounds >= 0")
     if not 0.0 < shrink < 1.0:
-        raise ValueError("shrink must lie in (0, 1)")
+        raise UsageError("shrink must lie in (0, 1)")
     if not tolerance >= 0.0:
-        raise ValueError(f"tolerance must be >= 0, got {tolerance}")
+        raise UsageError(f"tolerance must be >= 0, got {tolerance}")
     trials: list[Trial] = []
     seen: set[str] = set()
     for r in range(rounds + 1):
