@@ -84,6 +84,42 @@ def test_falling_friction_lowers_the_force_at_large_creepage() -> None:
     assert falling[-1] == pytest.approx(DRY.value(s[-1] * V), rel=0.01)
 
 
+def peak(friction: str, n: int, speed: float = 40.0) -> float:
+    """Largest mu over 60 creepages in [1e-3, 0.1] of DRY on an n x n grid."""
+    s = np.geomspace(1e-3, 0.1, 60)
+    return float(np.max(FastSim(CONTACT, grid=(n, n), friction=friction).adhesion(s, speed, DRY)))
+
+
+def test_falling_friction_depends_on_the_grid_near_the_peak_as_the_docstring_states() -> None:
+    """The module docstring's figures: local falling friction 0.450 on 40 x 40, 0.381 on
+    200 x 200 (18 %); constant friction converges (0.04 %)."""
+    coarse, fine = peak("local", 40), peak("local", 200)
+    assert coarse == pytest.approx(0.450, abs=0.002)
+    assert fine == pytest.approx(0.381, abs=0.002)
+    assert coarse / fine - 1.0 > 0.15
+    coulomb = [
+        FastSim(CONTACT, grid=(n, n)).adhesion(2e-3, 40.0, Coulomb(c=0.3)) for n in (40, 200)
+    ]
+    assert abs(coulomb[0] / coulomb[1] - 1.0) < 5e-4
+
+
+def test_global_friction_regularises_falling_friction() -> None:
+    """One friction value per contact at V*|s|: the peak converges as constant friction."""
+    coarse, fine = peak("global", 40), peak("global", 200)
+    assert coarse == pytest.approx(0.4749, abs=3e-4)
+    assert abs(coarse / fine - 1.0) < 1e-3
+    s = np.array([1e-5, 3e-3, 0.3])
+    fs = FastSim(CONTACT, friction="global")
+    for x in s:  # each case is the Coulomb problem with f = f(V*s)
+        assert fs.adhesion(x, V, DRY) == pytest.approx(
+            FastSim(CONTACT).adhesion(x, V, Coulomb(c=float(DRY.value(x * V)))), rel=1e-12
+        )
+    assert fs.adhesion(1.0, V, DRY) == pytest.approx(DRY.value(V), rel=1e-12)
+    assert fs.adhesion(-s, V, DRY) == pytest.approx(-fs.adhesion(s, V, DRY), rel=1e-12)
+    law = Coulomb(c=0.3)
+    assert fs.adhesion(s, V, law) == pytest.approx(FastSim(CONTACT).adhesion(s, V, law), rel=1e-12)
+
+
 def test_static_kinetic_friction_sticks_with_f_static_and_slides_with_f_kinetic() -> None:
     fs = FastSim(CONTACT)
     law = StaticKineticCoulomb(f_static=0.35, f_kinetic=0.3)
@@ -128,6 +164,8 @@ def test_rejects_bad_configuration_and_parameter_sets() -> None:
         FastSim(CONTACT, grid=(1, 40))
     with pytest.raises(ValueError, match="iterations"):
         FastSim(CONTACT, iterations=0)
+    with pytest.raises(ValueError, match="friction must be one of local, global"):
+        FastSim(CONTACT, friction="average")
     batch = PolachExponential.from_vector(np.array([[0.5, 0.4, 0.6], [0.4, 0.4, 0.6]]))
     with pytest.raises(ValueError, match="one friction parameter set"):
         FastSim(CONTACT).adhesion(0.01, V, batch)

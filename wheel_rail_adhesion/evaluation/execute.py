@@ -34,13 +34,35 @@ TRUTH_KEYS = ("t", "s", "mu", "mu_max", "s_opt")
 """Truth columns the scores need."""
 
 
+SIMULATOR_SOURCES = (
+    "sim/simulator.py",
+    "sim/true_contact.py",
+    "sim/true_effects.py",
+    "sim/control.py",
+    "sim/profiles.py",
+    "sim/sensors.py",
+    "sim/simulate.py",
+    "physics/contact.py",
+    "physics/friction_laws.py",
+    "physics/parameters.py",
+    "physics/peak.py",
+    "physics/polach.py",
+    "physics/wheelset.py",
+    "estimation/samples.py",
+    "config/rig_sheet.py",
+)
+"""The sources a simulation depends on (the simulator and what it imports), relative to
+the package: a change to one of them invalidates the simulation cache, an estimator
+change does not (the configuration itself is part of the key: its repr)."""
+
+
 @cache
 def simulator_digest() -> str:
-    """SHA-256 of the sources a simulation depends on (sim/ and physics/)."""
+    """SHA-256 of :data:`SIMULATOR_SOURCES`."""
     digest = hashlib.sha256()
     package = Path(__file__).resolve().parents[1]
-    for folder in ("sim", "physics"):
-        for file in sorted((package / folder).rglob("*.py")):
+    for pattern in SIMULATOR_SOURCES:
+        for file in sorted(package.glob(pattern)):
             digest.update(file.relative_to(package).as_posix().encode())
             digest.update(file.read_bytes())
     return digest.hexdigest()

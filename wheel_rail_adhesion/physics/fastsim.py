@@ -33,10 +33,23 @@ Choices of this implementation (documented because FASTSIM variants differ):
   this is "f_static in adhesion, f_kinetic in slip".
 - Falling friction makes the steady problem ill-posed: the slip equation
   s = xi - L*d(f(Vs)*p_z)/dx' (x' from the leading edge) has a repelling equilibrium, so
-  fine grids show stick-slip alternation along the strips and the force at intermediate
-  creepage depends on the grid by a few per cent. Small creepage, full sliding and
-  constant friction converge; friction memory (Vollebregt & Schuttelaars 2012) would be
-  the physical regularisation.
+  fine grids show stick-slip alternation along the strips and the force around the
+  adhesion peak depends on the grid far more than the discretisation error. Measured
+  (test_fastsim.py, the Hertz patch of R = 0.46 m on a 0.3 m rail head at Q = 65 kN,
+  Polach's dry law mu0 = 0.55, A = 0.4, B = 0.6 s/m, V = 40 m/s): the peak of mu(s) is
+  0.450 on 40 x 40, 0.391 on 100 x 100, 0.381 on 200 x 200 and 0.382 on 400 x 400 - 18 %
+  between the default grid and a fine one - while constant friction converges (0.04 %
+  from 40 x 40 to 400 x 400 at s = 0.002). Small creepage and full sliding converge too.
+  The default ``friction="local"`` is therefore defined only to within that grid
+  dependence near the peak; friction memory (Vollebregt & Schuttelaars 2012) would be the
+  physical regularisation.
+- ``friction="global"`` regularises it: one friction value per contact, taken at the
+  global sliding speed w = V*|(xi, eta)| (spin not included), used as the static and the
+  sliding bound - the option of evaluating friction with the rigid creepage that CONTACT
+  offers (Vollebregt, CONTACT user guide; this module's reading, not checked against the
+  guide). Each case then is a Coulomb problem and converges as constant friction does:
+  the peak above is 0.4749 on 40 x 40 and 0.4751 on 200 and 400 x 400 (0.04 %). It is the
+  falling law applied as Polach's model applies it (f at w = V*s), not the local one.
 
 Sign convention: forces have the sign of the creepage (mu is odd in it), as in
 :mod:`wheel_rail_adhesion.physics.polach`; spin phi [1/m] adds F_y = G a b sqrt(ab) c23 phi.
@@ -59,6 +72,9 @@ _ROOT_TOLERANCE = 1e-6
 """Relative residual |G|/(c*t) below which the local slip equation counts as solved."""
 _ONSET_SPEED = 1e-9
 """Sliding speed [m/s] at which f(0+) is taken (the kinetic value of static/kinetic laws)."""
+FRICTION_MODES = ("local", "global")
+"""Where the friction law is evaluated: at each element's own sliding speed (``local``) or
+once per contact at the global sliding speed V*|s| (``global``; see the module docstring)."""
 
 
 @dataclass(frozen=True)
@@ -109,8 +125,10 @@ class _Mesh:
 
 @dataclass(frozen=True)
 class FastSim:
-    """FASTSIM on ``contact`` with ``grid`` = (strips, elements per strip) and ``iterations``
-    safeguarded Newton steps per sliding element for slip-dependent friction.
+    """FASTSIM on ``contact`` with ``grid`` = (strips, elements per strip), ``iterations``
+    safeguarded Newton steps per sliding element for slip-dependent friction and
+    ``friction`` "local" (each element at its own sliding speed) or "global" (one value
+    per contact at V*|s|: grid-independent with falling laws; module docstring).
 
     Strips are equally wide in y, each cut into the same number of equal elements from its
     leading edge; tractions live at element centres. Two Newton steps put the local slip
@@ -123,6 +141,7 @@ class FastSim:
     contact: ContactPatch
     grid: tuple[int, int] = (40, 40)
     iterations: int = 2
+    friction: str = "local"
 
     def __post_init__(self) -> None:
         n_strips, n_elements = self.grid
@@ -130,6 +149,10 @@ class FastSim:
             raise ValueError(f"FASTSIM grid must be two integers >= 2, got {self.grid!r}")
         if not (int(self.iterations) == self.iterations and self.iterations >= 1):
             raise ValueError(f"iterations must be an integer >= 1, got {self.iterations!r}")
+        if self.friction not in FRICTION_MODES:
+            raise ValueError(
+                f"friction must be one of {', '.join(FRICTION_MODES)}, got {self.friction!r}"
+            )
 
     @property
     def flexibilities(self) -> tuple[float, float, float]:
@@ -218,9 +241,14 @@ class FastSim:
         m, (l1, l2, l3) = self._mesh, self.flexibilities
         v = speed[:, None]
         pressure = m.pressure[:, None, :]  # (nx, 1, ny)
-        static_bound = law.value(0.0, v) * pressure  # leaving adhesion: f(0) p_z
-        f_onset = np.broadcast_to(law.value(_ONSET_SPEED, v), v.shape)
-        constant = _constant_in_slip(law, v)
+        if self.friction == "global":  # one value per case: f at w = V*|(xi, eta)|
+            f_onset = np.asarray(law.value(v * np.hypot(xi, eta)[:, None], v), dtype=float)
+            static_bound = f_onset * pressure
+            constant = True
+        else:
+            static_bound = law.value(0.0, v) * pressure  # leaving adhesion: f(0) p_z
+            f_onset = np.broadcast_to(law.value(_ONSET_SPEED, v), v.shape)
+            constant = _constant_in_slip(law, v)
         two_d = bool(np.any(eta) or np.any(phi))
         # rigid-slip increments of the trial traction per step [Pa] (Kalker 1982)
         inc_x = (xi[:, None] / l1 - phi[:, None] * m.y / l3) * m.step[:, None, :]
