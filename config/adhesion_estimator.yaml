@@ -82,6 +82,9 @@ adhesion_estimator:
     # (defaults -1.0e5, 1.0e5)
     min_brake_torque: -1.0e+5
     max_brake_torque: 1.0e+5
+    # fastest slew of the brake torque; a faster change (braking to traction between two
+    # readings) is a glitch [N m/s] (default 1.0e6)
+    max_brake_torque_rate: 1.0e+6
     # a stamp more than this ahead of the newest stamp is refused until several samples
     # from more than one channel confirm the jump [s] (default 1.0)
     max_stamp_lead: 1.0

@@ -260,3 +260,27 @@ def test_params_file_text_reads_back(tmp_path: Path) -> None:
 def test_params_file_text_refuses_what_ros_cannot_hold() -> None:
     with pytest.raises(TypeError, match="cannot write parameter value"):
         params_file_text({"x": {"nested": 1}})
+
+
+def test_a_params_file_alias_bomb_is_refused_at_once(tmp_path: Path) -> None:
+    lines = ["    a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
+    lines += [f"    a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]" for i in range(1, 10)]
+    path = tmp_path / "bomb.yaml"
+    path.write_text("adhesion_estimator:\n  ros__parameters:\n" + "\n".join(lines) + "\n")
+    with pytest.raises(ParamsFileError, match=r"uses a YAML alias \(line 4\)"):
+        load_params_file(path)
+
+
+def test_a_params_file_nested_20000_deep_is_refused_in_one_line(tmp_path: Path) -> None:
+    path = tmp_path / "deep.yaml"
+    path.write_text("a: " + "[" * 20000 + "]" * 20000 + "\n")
+    with pytest.raises(ParamsFileError, match="nests deeper than 32 levels") as info:
+        load_params_file(path)
+    assert "\n" not in str(info.value)
+
+
+def test_a_params_file_over_one_megabyte_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "big.yaml"
+    path.write_text("a: [" + "1, " * 400_000 + "1]\n")
+    with pytest.raises(ParamsFileError, match="larger than 1048576 bytes"):
+        load_params_file(path)

@@ -129,6 +129,18 @@ def test_a_speed_glitch_is_refused_and_a_lasting_new_level_believed() -> None:
     assert g.check(Sample(stamps[-1] + 0.01, VEHICLE_SPEED, None, 45.0)) is None
 
 
+def test_a_torque_jump_from_braking_to_traction_is_refused_until_it_lasts() -> None:
+    g = gate()
+    assert g.check(Sample(0.000, BRAKE_TORQUE, "a", 2e4)) is None
+    assert g.check(Sample(0.005, BRAKE_TORQUE, "a", 2.05e4)) is None  # slewing: 1e5 N m/s
+    glitch = [g.check(Sample(0.01 + 0.005 * i, BRAKE_TORQUE, "a", -2e4)) for i in range(100)]
+    assert set(glitch) == {IMPLAUSIBLE_RATE}  # 0.5 s of it
+    assert g.check(Sample(0.515, BRAKE_TORQUE, "a", 2.1e4)) is None  # back
+    assert g.check(Sample(0.52, BRAKE_TORQUE, "b", -2e4)) is None  # another axle's own track
+    held = [g.check(Sample(0.52 + 0.005 * i, BRAKE_TORQUE, "a", -2e4)) for i in range(250)]
+    assert held[0] == IMPLAUSIBLE_RATE and held[-1] is None  # traction held for > 1 s
+
+
 def test_one_far_future_stamp_is_refused_a_confirmed_jump_believed() -> None:
     g = gate()
     assert g.check(Sample(10.0, VEHICLE_SPEED, None, 33.0)) is None
@@ -171,12 +183,22 @@ def test_a_50_ms_vehicle_speed_glitch_moves_the_limit_under_3_percent(value: flo
     assert limit_move(out, t0() + FAULT_AT) <= LIMIT_MOVE
 
 
-@pytest.mark.parametrize(("value", "length"), [(1e300, 0.05), (1e6, 0.05), (-2e5, 0.5)])
-def test_a_torque_glitch_is_refused_and_leaves_the_estimate(value: float, length: float) -> None:
+@pytest.mark.parametrize(
+    ("value", "length", "reason"),
+    [
+        (1e300, 0.05, OUT_OF_RANGE),
+        (1e6, 0.05, OUT_OF_RANGE),
+        (-2e5, 0.5, OUT_OF_RANGE),
+        (-2e4, 0.5, IMPLAUSIBLE_RATE),  # a traction torque, but not from braking in 5 ms
+    ],
+)
+def test_a_torque_glitch_is_refused_and_leaves_the_estimate(
+    value: float, length: float, reason: str
+) -> None:
     out, est = faulted(
         lambda s: replace(s, value=value) if during(s, BRAKE_TORQUE, FAULT_AT, length) else s
     )
-    assert est.counters[OUT_OF_RANGE] == pytest.approx(200 * length, abs=1)
+    assert est.counters[reason] == pytest.approx(200 * length, abs=1)
     assert est.counters["surface_changes"] == clean_surface_changes()
     after = t0() + FAULT_AT + length + 1.0  # the stale window (0.3 s gap) has passed
     statuses = {o.status for o in out if isinstance(o, AdhesionEstimate) and o.stamp > after}

@@ -326,7 +326,7 @@ def test_bad_inputs_are_reported_and_the_node_carries_on(probe: Probe, start_nod
         "malformed_message",
         "out_of_order",
         "duplicate_stamp",
-        "spike",
+        "reverse_motion",  # the negative wheel and vehicle speeds (plausibility gate)
         "last: malformed_message: ",
     ):
         assert reason in errors, f"{reason!r} not reported: {errors}"

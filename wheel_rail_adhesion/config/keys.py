@@ -33,8 +33,22 @@ RIG_KEY_DESCRIPTIONS: tuple[ConfigKey, ...] = (
     ConfigKey("wheel_inertia", 220.0, "kg m^2", "polar inertia J of the braked wheelset", 1.0, 1e4),
     ConfigKey("normal_load", 63765.0, "N", "normal force Q per wheel-rail contact", 100.0, 1e6),
     ConfigKey("contacts_per_axle", 2, "-", "contacts n sharing the brake torque", 1, 8),
-    ConfigKey("contact_semi_axis_a", 0.0065, "m", "Hertz semi-axis a, rolling", 1e-4, 0.05),
-    ConfigKey("contact_semi_axis_b", 0.0055, "m", "Hertz semi-axis b, lateral", 1e-4, 0.05),
+    ConfigKey(
+        "contact_semi_axis_a",
+        0.0065,
+        "m",
+        "Hertz semi-axis a, rolling (a/b within Kalker's table, 0.1-10)",
+        1e-4,
+        0.05,
+    ),
+    ConfigKey(
+        "contact_semi_axis_b",
+        0.0055,
+        "m",
+        "Hertz semi-axis b, lateral (a/b within Kalker's table, 0.1-10)",
+        1e-4,
+        0.05,
+    ),
     ConfigKey("axles", ["wheelset_1"], "-", "wheelset names as in JointState name[]"),
 )
 """The rig keys (bag-format.md); read-only in the node."""
@@ -140,6 +154,14 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
         "plausibility: highest brake torque the actuator gives",
         1.0,
         1.0e7,
+    ),
+    ConfigKey(
+        "max_brake_torque_rate",
+        1.0e6,
+        "N m/s",
+        "plausibility: fastest slew of the brake torque (the simulated actuator: 6e4)",
+        1.0e3,
+        1.0e9,
     ),
     ConfigKey(
         "max_stamp_lead",

@@ -26,6 +26,11 @@ DEFAULT_NODE_NAME = "adhesion_estimator"
 
 _WILDCARD_SECTIONS = ("/**", "**")
 """Node sections that apply to every node (rclpy accepts ``/**``)."""
+MAX_PARAMS_FILE_BYTES = 1 << 20
+"""Largest params file read [bytes]: a rig sheet is ~1 kB, a tuned model ~5 kB."""
+MAX_PARAMS_DEPTH = 32
+"""Deepest nesting of mappings and lists in a params file [-] (a ROS 2 params file needs 3
+plus dotted namespaces)."""
 
 
 class _ParamsLoader(yaml.SafeLoader):
@@ -140,12 +145,19 @@ def load_params_file(path: str | Path, *, node_name: str = DEFAULT_NODE_NAME) ->
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        with path.open("rb") as stream:
+            raw = stream.read(MAX_PARAMS_FILE_BYTES + 1)
+        text = raw.decode("utf-8")
     except FileNotFoundError:
         raise ParamsFileError(f"params file not found: {path}") from None
     except (OSError, UnicodeDecodeError) as err:
         raise ParamsFileError(f"cannot read params file {path}: {err}") from None
+    if len(raw) > MAX_PARAMS_FILE_BYTES:
+        raise ParamsFileError(
+            f"params file {path} is larger than {MAX_PARAMS_FILE_BYTES} bytes; not a params file"
+        )
     try:
+        _check_structure(text, path)
         document = yaml.load(text, Loader=_ParamsLoader)  # a SafeLoader: no objects
     except yaml.YAMLError as err:
         detail = " ".join(str(err).split())
@@ -184,6 +196,29 @@ def load_params_file(path: str | Path, *, node_name: str = DEFAULT_NODE_NAME) ->
             )
         params.update(_flatten(body, where=f"{path}: {name}.ros__parameters"))
     return params
+
+
+def _check_structure(text: str, path: Path) -> None:
+    """Refuse, before anything is built, what no params file needs and what could exhaust
+    the reader: aliases (ROS 2's own params parser refuses them too; nested ones expand
+    exponentially, the "billion laughs") and nesting deeper than MAX_PARAMS_DEPTH (the
+    builder recurses). The event stream is read iteratively, so neither can hurt here."""
+    depth = 0
+    for event in yaml.parse(text, Loader=_ParamsLoader):
+        if isinstance(event, yaml.AliasEvent):
+            mark = event.start_mark
+            where = f" (line {mark.line + 1})" if mark is not None else ""
+            raise ParamsFileError(
+                f"params file {path} uses a YAML alias{where}; ROS 2 params files cannot"
+            )
+        if isinstance(event, yaml.MappingStartEvent | yaml.SequenceStartEvent):
+            depth += 1
+            if depth > MAX_PARAMS_DEPTH:
+                raise ParamsFileError(
+                    f"params file {path} nests deeper than {MAX_PARAMS_DEPTH} levels"
+                )
+        elif isinstance(event, yaml.MappingEndEvent | yaml.SequenceEndEvent):
+            depth -= 1
 
 
 def params_file_text(

@@ -10,8 +10,10 @@ a sample and names why (:data:`GATE_REASONS`); the estimator counts the reasons 
   contract is forward positive, bag-format.md), omega within the wheel speed of that vehicle
   speed with :data:`WHEEL_OVERSPEED`, T_b within [``min_brake_torque``,
   ``max_brake_torque``] (the actuator's range);
-- rate: against the last accepted sample, |dV/dt| within ``max_vehicle_acceleration``
-  plus :data:`NOISE_ALLOWANCE` sensor-noise sigmas. A run of refused samples consistent
+- rate: against the channel's last accepted sample, |dV/dt| within
+  ``max_vehicle_acceleration`` and |dT_b/dt| within ``max_brake_torque_rate`` (an
+  actuator slews, it does not jump from braking to traction between two readings), plus
+  :data:`NOISE_ALLOWANCE` sensor-noise sigmas. A run of refused samples consistent
   with one another for :data:`RATE_CONFIRMATION` seconds is a real new level (e.g. a
   sensor reconnected), not a glitch: the gate moves to it. The wheel's acceleration bound,
   |domega/dt| <= (|T_b| + n*Q*R*mu_ceiling)/J from the balance J*domega/dt = n*mu*Q*R - T_b
@@ -33,34 +35,35 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from wheel_rail_adhesion.contract import RejectionReason
 from wheel_rail_adhesion.estimation.alignment import JUMP_CONFIRMATION
 from wheel_rail_adhesion.estimation.measurement import SensorNoise
 from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED, Sample
 from wheel_rail_adhesion.physics.wheelset import Wheelset
 
-OUT_OF_RANGE = "out_of_range"
+OUT_OF_RANGE = RejectionReason.OUT_OF_RANGE
 """A value outside the channel's physical range."""
-REVERSE_MOTION = "reverse_motion"
+REVERSE_MOTION = RejectionReason.REVERSE_MOTION
 """A vehicle or wheel speed below -REVERSE_TOLERANCE: backwards, which the contract excludes
 (forward positive); invalid input, not a standstill."""
-IMPLAUSIBLE_RATE = "implausible_rate"
+IMPLAUSIBLE_RATE = RejectionReason.IMPLAUSIBLE_RATE
 """A change from the last accepted sample faster than the channel can change."""
-FUTURE_STAMP = "future_stamp"
+FUTURE_STAMP = RejectionReason.FUTURE_STAMP
 """A stamp more than max_stamp_lead ahead of the data clock, not (yet) confirmed as a jump."""
 GATE_REASONS: tuple[str, ...] = (OUT_OF_RANGE, REVERSE_MOTION, IMPLAUSIBLE_RATE, FUTURE_STAMP)
 """Why the gate refuses a sample (estimator counter names)."""
 
 ALIGNER_REASONS: tuple[str, ...] = (
-    "non_finite",
-    "unknown_axle",
-    "unknown_channel",
-    "out_of_order",
-    "duplicate_stamp",
-    "stale_stamp",
+    RejectionReason.NON_FINITE,
+    RejectionReason.UNKNOWN_AXLE,
+    RejectionReason.UNKNOWN_CHANNEL,
+    RejectionReason.OUT_OF_ORDER,
+    RejectionReason.DUPLICATE_STAMP,
+    RejectionReason.STALE_STAMP,
 )
 """Why the aligner refuses a sample (:class:`~wheel_rail_adhesion.estimation.alignment.
 InputAligner`)."""
-REJECTION_REASONS: tuple[str, ...] = (*ALIGNER_REASONS, *GATE_REASONS, "spike")
+REJECTION_REASONS: tuple[str, ...] = (*ALIGNER_REASONS, *GATE_REASONS, RejectionReason.SPIKE)
 """Every reason the estimator refuses an input sample for, each an estimator counter:
 the aligner's, the gate's and the measurement builder's wheel-speed spikes."""
 
@@ -84,14 +87,16 @@ class PlausibilityLimits:
 
     max_vehicle_speed [m/s]: fastest the rig runs; max_vehicle_acceleration [m/s^2]: the
     largest |dV/dt| (deceleration or acceleration) of the vehicle / roller; min_brake_torque,
-    max_brake_torque [N m]: the actuator's range (negative: traction); max_stamp_lead [s]:
-    how far a stamp may lead the data clock.
+    max_brake_torque [N m]: the actuator's range (negative: traction);
+    max_brake_torque_rate [N m/s]: its fastest slew; max_stamp_lead [s]: how far a stamp
+    may lead the data clock.
     """
 
     max_vehicle_speed: float = 120.0
     max_vehicle_acceleration: float = 10.0
     min_brake_torque: float = -1.0e5
     max_brake_torque: float = 1.0e5
+    max_brake_torque_rate: float = 1.0e6
     max_stamp_lead: float = 1.0
 
     def __post_init__(self) -> None:
@@ -99,10 +104,12 @@ class PlausibilityLimits:
             self.max_vehicle_speed > 0.0
             and self.max_vehicle_acceleration > 0.0
             and self.max_stamp_lead > 0.0
+            and self.max_brake_torque_rate > 0.0
             and self.min_brake_torque < self.max_brake_torque
         ):
             raise ValueError(
-                "need max_vehicle_speed, max_vehicle_acceleration, max_stamp_lead > 0 and "
+                "need max_vehicle_speed, max_vehicle_acceleration, max_brake_torque_rate, "
+                "max_stamp_lead > 0 and "
                 "min_brake_torque < max_brake_torque"
             )
 
@@ -143,12 +150,16 @@ class PlausibilityGate:
 
     def retune(self, noise: SensorNoise) -> None:
         """Take new sensor-noise sigmas (the runtime tuning keys) for the rate bounds."""
-        self.speed_allowance = NOISE_ALLOWANCE * noise.vehicle_speed
+        limits = self.limits
+        self._rates = {  # channel: (largest rate, noise allowance)
+            VEHICLE_SPEED: (limits.max_vehicle_acceleration, NOISE_ALLOWANCE * noise.vehicle_speed),
+            BRAKE_TORQUE: (limits.max_brake_torque_rate, NOISE_ALLOWANCE * noise.brake_torque),
+        }
 
     def reset(self) -> None:
         """Forget the tracks and the clock (the time base restarted)."""
         self.clock = -math.inf
-        self._speed = _Track()
+        self._tracks: dict[tuple[str, str | None], _Track] = {}
         self._ahead: list[tuple[str, str | None, float]] = []
 
     def check(self, sample: Sample) -> str | None:
@@ -166,7 +177,7 @@ class PlausibilityGate:
         self._ahead = []
         if stamp > self.clock:  # a stamp in time, whatever its value's rate
             self.clock = stamp
-        if sample.channel == VEHICLE_SPEED and not self._rate_plausible(sample):
+        if sample.channel in self._rates and not self._rate_plausible(sample):
             return IMPLAUSIBLE_RATE
         return None
 
@@ -200,17 +211,28 @@ class PlausibilityGate:
         return len(run) >= JUMP_CONFIRMATION and len({k[0] for k in run}) > 1
 
     def _rate_plausible(self, sample: Sample) -> bool:
-        """|change| since the channel's last accepted sample within its rate bound, or a
-        confirmed new level; the track moves to an accepted sample."""
-        track = self._speed
+        """Whether ``sample`` is within its channel's rate bound (the track moves to it):
+
+        - while the channel is accepted, against its last sample;
+        - during a glitch (the last sample refused): a step back to what the last accepted
+          sample allows, away from the glitch's level, ends it; a glitch level held
+          consistently for RATE_CONFIRMATION seconds is believed as a new level.
+        """
+        track = self._tracks.get((sample.channel, sample.axle))
+        if track is None:
+            track = self._tracks[sample.channel, sample.axle] = _Track()
         stamp, value = sample.stamp, sample.value
-        if not math.isfinite(track.stamp) or self._within(track, stamp, value):
+        rate = self._rates[sample.channel]
+        glitch = math.isfinite(track.run_start)
+        if not math.isfinite(track.stamp) or (
+            self._within(rate, track, stamp, value)
+            and not (glitch and self._within(rate, track, stamp, value, run=True))
+        ):
             track.stamp, track.value = stamp, value
             track.run_start = math.nan
             return True
-        run_ok = math.isfinite(track.run_start) and self._within(track, stamp, value, run=True)
-        if not run_ok:
-            track.run_start = stamp
+        if not (glitch and self._within(rate, track, stamp, value, run=True)):
+            track.run_start = stamp  # a glitch starts (or jumps again)
         track.run_stamp, track.run_value = stamp, value
         if stamp - track.run_start >= RATE_CONFIRMATION:  # a real new level
             track.stamp, track.value = stamp, value
@@ -218,9 +240,11 @@ class PlausibilityGate:
             return True
         return False
 
-    def _within(self, track: _Track, stamp: float, value: float, *, run: bool = False) -> bool:
+    @staticmethod
+    def _within(
+        rate: tuple[float, float], track: _Track, stamp: float, value: float, *, run: bool = False
+    ) -> bool:
         """Whether the step from the track's last accepted (or last refused, ``run``)
-        sample to (stamp, value) is within the vehicle's acceleration bound."""
+        sample to (stamp, value) is within ``rate`` (largest rate, noise allowance)."""
         t0, v0 = (track.run_stamp, track.run_value) if run else (track.stamp, track.value)
-        step = self.limits.max_vehicle_acceleration * abs(stamp - t0)
-        return abs(value - v0) <= step + self.speed_allowance
+        return abs(value - v0) <= rate[0] * abs(stamp - t0) + rate[1]

@@ -10,11 +10,13 @@ the same object the offline replay drives — with the input conversion of
 Inputs (relative names, remappable): ``wheel_speed`` and ``brake_torque``
 (``sensor_msgs/JointState``), ``vehicle_speed`` (``geometry_msgs/TwistStamped``), with
 sensor-data QoS, or reliable keep-last 1000 when ``reliable_inputs`` is true (tests, bag
-playback). Outputs: every estimate at once on ``adhesion_limit`` (``Vector3Stamped``,
-``mu_max = msg.vector.x``) and ``adhesion_estimate`` (``DiagnosticArray``), stamped with the
-input (sensor) time; ``/diagnostics`` per axle every ``diagnostics_period``. Each is
-published as the bytes :func:`~wheel_rail_adhesion.bag.messages.serialize` makes — the
-bytes the replay writes into its bag.
+playback). Outputs (reliable, keep-last ``startup.OUTPUT_BUFFER`` seconds of estimates): every
+estimate at once on ``adhesion_limit`` (``Vector3Stamped``, ``mu_max = msg.vector.x``) and
+``adhesion_estimate`` (``DiagnosticArray``), stamped with the input (sensor) time;
+``/diagnostics`` per axle every ``diagnostics_period``, and at once when a level changes (a
+silent or stale input, a refused sample, an axle's status). Each is published as the bytes
+:func:`~wheel_rail_adhesion.bag.messages.serialize` makes — the bytes the replay writes
+into its bag.
 
 Parameters are declared from :mod:`wheel_rail_adhesion.config.keys`: the rig keys are
 read-only and required (a rig sheet such as a recording's ``rig.yaml``); of the estimator
@@ -52,7 +54,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 
-from wheel_rail_adhesion.bag.diagnostics import DiagnosticsReporter
+from wheel_rail_adhesion.bag.diagnostics import NODE_ERRORS, REJECTION_REASONS, DiagnosticsReporter
 from wheel_rail_adhesion.bag.messages import (
     DIAGNOSTICS_TOPIC,
     ESTIMATE_TOPIC,
@@ -85,16 +87,19 @@ from wheel_rail_adhesion.estimation.samples import (
     Sample,
 )
 from wheel_rail_adhesion.ros.conversion import sample_from_twist, samples_from_joint_state
+from wheel_rail_adhesion.ros.startup import (
+    output_qos_for,
+    override_type_problems,
+    params_files,
+)
 
 NODE_NAME = DEFAULT_NODE_NAME
 RELIABLE_INPUT_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=1000
 )
 """Inputs with ``reliable_inputs``: nothing lost while a test or ``ros2 bag play`` bursts."""
-OUTPUT_QOS = QoSProfile(
-    reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=100
-)
-"""Outputs: reliable, deep enough for the burst of estimates after a delayed input."""
+WATCH_PERIOD_MIN = 0.02
+"""Shortest period [s] of the input watch (see ``_watch``)."""
 CLOCK_JUMP_BACK = BACKWARD_JUMP
 """A backward jump of the node clock by more than this [s] (a looping bag under
 use_sim_time) resets the estimator; the same threshold the aligner applies to stamps."""
@@ -109,6 +114,12 @@ _EXTRA_PARAMETERS = (
         "reliable keep-last 1000 input QoS instead of sensor-data QoS (tests, bags)",
     ),
     ConfigKey("diagnostics_period", 1.0, "s", "period of the /diagnostics reports", 0.05, 60.0),
+    ConfigKey(
+        "auto_effects",
+        False,
+        "-",
+        "analyse a rolling window in a worker process and adopt the effects it finds",
+    ),
 )
 """Parameters of the node itself (read-only), declared like the config keys."""
 
@@ -149,6 +160,11 @@ class AdhesionEstimatorNode(Node):
         rig, config = self._declare_parameters()
         self.estimator = AdhesionEstimator(rig, config)
         self.reporter = DiagnosticsReporter(self.get_name(), rig.axles)
+        self._live = None
+        if self.get_parameter("auto_effects").value:  # ROS-free worker (analysis/live.py)
+            from wheel_rail_adhesion.analysis.live import LiveAnalysis
+
+            self._live = LiveAnalysis(rig, config, start_method="spawn")
         self.errors: Counter[str] = Counter()  # ros_messages.NODE_ERRORS
         self.last_error: str | None = None
         self._last_receive: dict[str, Time] = {}
@@ -158,9 +174,10 @@ class AdhesionEstimatorNode(Node):
             if self.get_parameter("reliable_inputs").value
             else qos_profile_sensor_data
         )
+        output_qos = output_qos_for(len(rig.axles), config.publish_rate)
         self._output_pubs = {
-            LIMIT_TOPIC: self.create_publisher(Vector3Stamped, LIMIT_TOPIC, OUTPUT_QOS),
-            ESTIMATE_TOPIC: self.create_publisher(DiagnosticArray, ESTIMATE_TOPIC, OUTPUT_QOS),
+            LIMIT_TOPIC: self.create_publisher(Vector3Stamped, LIMIT_TOPIC, output_qos),
+            ESTIMATE_TOPIC: self.create_publisher(DiagnosticArray, ESTIMATE_TOPIC, output_qos),
         }
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self._inputs = [
@@ -186,6 +203,11 @@ class AdhesionEstimatorNode(Node):
         self._timer = self.create_timer(
             self.get_parameter("diagnostics_period").value, self._publish_diagnostics
         )
+        self._published_levels: tuple[Any, ...] | None = None
+        self._refusals_reported = 0
+        self._watch_timer = self.create_timer(
+            max(config.stale_timeout / 4.0, WATCH_PERIOD_MIN), self._watch
+        )
         self._jump_handle = self.get_clock().create_jump_callback(
             JumpThreshold(
                 min_forward=None,
@@ -203,6 +225,12 @@ class AdhesionEstimatorNode(Node):
     # -- parameters ---------------------------------------------------------------------
     def _declare_parameters(self) -> tuple[RigParameters, EstimatorConfig]:
         """Declare every key; build the rig and the configuration from their values."""
+        problems = override_type_problems(
+            getattr(self, "_parameter_overrides", {}),  # rclpy has no public API
+            (*RIG_KEY_DESCRIPTIONS, *ESTIMATOR_KEYS, *_EXTRA_PARAMETERS),
+        )
+        if problems:
+            raise NodeConfigurationError("; ".join(problems))
         for key in RIG_KEY_DESCRIPTIONS:  # required: typed but without a default
             self.declare_parameter(key.name, *descriptor_of(key))
         for key in (*ESTIMATOR_KEYS, *_EXTRA_PARAMETERS):
@@ -305,6 +333,18 @@ class AdhesionEstimatorNode(Node):
                 for topic, raw in output_messages(out):
                     self._output_pubs[topic].publish(raw)
         self.reporter.observe(outputs)
+        if self._live is not None:  # never waits: only what the worker has finished
+            for adoption in self._live.observe(outputs):
+                self.estimator.adopt(
+                    adoption.params,
+                    axle=adoption.axle,
+                    states=adoption.states,
+                    stamp=adoption.stamp,
+                )
+                self.get_logger().info(
+                    f"auto effects: {adoption.axle} adopts {', '.join(adoption.effects)} "
+                    f"(window to {adoption.stamp:.3f} s)"
+                )
 
     # -- time ---------------------------------------------------------------------------
     def _on_time_jump(self, jump: TimeJump) -> None:
@@ -318,20 +358,59 @@ class AdhesionEstimatorNode(Node):
             f"clock jumped back by {-jump.delta.nanoseconds / 1e9:.3f} s: estimator reset"
         )
 
+    def _silent_inputs(self, now: Time) -> tuple[list[str], list[str]]:
+        """(silent channels with their silence, channels still waiting for a first
+        message) on the node clock; nothing is judged while sim time still reads 0."""
+        errors: list[str] = []
+        waiting: list[str] = []
+        if now.nanoseconds > 0:
+            timeout = self.estimator.config.stale_timeout
+            for channel in CHANNELS:
+                last = self._last_receive.get(channel)
+                if last is None:
+                    waiting.append(channel)
+                elif (age := (now - last).nanoseconds / 1e9) > timeout:
+                    errors.append(f"no {channel} input for {age:.1f} s")
+        return errors, waiting
+
+    def _refusals(self) -> int:
+        """Input samples and messages refused so far (every reason)."""
+        counts = self.estimator.counters + self.errors
+        return sum(counts[k] for k in (*REJECTION_REASONS, *NODE_ERRORS))
+
+    def _levels(self, now: Time) -> tuple[Any, ...]:
+        """What decides the /diagnostics levels: silent and waiting inputs, stale axles,
+        refusals since the last report, each axle's latest status."""
+        silent = self._silent_inputs(now)
+        return (
+            tuple(e.split(" input")[0] for e in silent[0]),
+            tuple(silent[1]),
+            tuple(s.axle for s in self.estimator.stale_axles()),
+            self._refusals() > self._refusals_reported,
+            tuple(
+                getattr(o, "status", getattr(o, "reason", None))
+                for o in self.reporter.latest.values()
+            ),
+        )
+
+    def _watch(self) -> None:
+        """Every stale_timeout/4: publish /diagnostics at once when a level would change
+        (a silent or stale input, a refusal, an axle's status), not only on the period, so
+        a stale input shows within about 1.25 stale_timeout."""
+        try:
+            if self._levels(self.get_clock().now()) != self._published_levels:
+                self._publish_diagnostics()
+        except Exception as err:  # the watch must not take the node down
+            self._refuse("callback_error", f"watch: {type(err).__name__}: {err}")
+
     def _publish_diagnostics(self) -> None:
         """Per-axle /diagnostics: stale axles on the data clock, silent inputs on the node
         clock (not judged before the first /clock message, when sim time still reads 0)."""
         try:
             now = self.get_clock().now()
-            errors, waiting = [], []
-            if now.nanoseconds > 0:
-                timeout = self.estimator.config.stale_timeout
-                for channel in CHANNELS:
-                    last = self._last_receive.get(channel)
-                    if last is None:
-                        waiting.append(channel)
-                    elif (age := (now - last).nanoseconds / 1e9) > timeout:
-                        errors.append(f"no {channel} input for {age:.1f} s")
+            errors, waiting = self._silent_inputs(now)
+            self._published_levels = self._levels(now)
+            self._refusals_reported = self._refusals()
             warnings = [f"waiting for first input on {', '.join(waiting)}"] if waiting else []
             report = self.reporter.report(
                 now.nanoseconds / 1e9,
@@ -362,10 +441,14 @@ def main(args: list[str] | None = None) -> int:
         if rclpy.ok():
             raise
     except (NodeConfigurationError, ParameterException) as err:
-        print(f"{NODE_NAME}: error: {' '.join(str(err).split())}", file=sys.stderr)
+        files = params_files(sys.argv if args is None else args)
+        where = f" (params file {', '.join(files)})" if files else ""
+        print(f"{NODE_NAME}: error: {' '.join(str(err).split())}{where}", file=sys.stderr)
         return 2
     finally:
         if node is not None:
+            if node._live is not None:
+                node._live.close()
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
