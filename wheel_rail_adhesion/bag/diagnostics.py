@@ -15,28 +15,38 @@ from wheel_rail_adhesion.bag.messages import (
     KeyValue,
     output_header,
 )
+from wheel_rail_adhesion.contract import (
+    DroppedMessage,
+    EstimateStatus,
+    NoEstimateReason,
+    RejectionReason,
+)
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate, AxleStatus, Output
-from wheel_rail_adhesion.estimation.plausibility import REJECTION_REASONS
 
-NODE_ERRORS: tuple[str, ...] = ("malformed_message", "callback_error")
-"""Node counters of messages that never became samples (:class:`MessageError`, or any other
-exception while handling one message)."""
+REJECTION_REASONS: tuple[str, ...] = tuple(RejectionReason)
+"""Estimator counters of refused input samples: every :class:`~wheel_rail_adhesion.contract.
+RejectionReason`, so /diagnostics reports whatever the estimator can refuse."""
+NODE_ERRORS: tuple[str, ...] = tuple(DroppedMessage)
+"""Node counters of messages that never became samples
+(:class:`~wheel_rail_adhesion.contract.DroppedMessage`)."""
 
-_STATUS_WARNINGS = {
-    "not_excited": (
+_STATUS_WARNINGS: dict[str, str] = {
+    EstimateStatus.NOT_EXCITED: (
         "not excited: the creepage has not reached half the optimal creepage yet, "
         "the limit is an extrapolation"
     ),
-    "low_confidence": "low confidence: limit std above 10 % of the limit",
-    "model_mismatch": (
+    EstimateStatus.LOW_CONFIDENCE: "low confidence: limit std above 10 % of the limit",
+    EstimateStatus.MODEL_MISMATCH: (
         "model mismatch: the innovations fail the NIS test or the rails transmitted more "
         "than the model's limit; sigma widened, limit held at the adhesion demonstrated"
     ),
 }
-_AXLE_STATUS_WARNINGS = {
-    "standstill": "standstill: vehicle speed below min_vehicle_speed, no estimate",
-    "gap": "gap: too few wheel-speed samples in the derivative window, no estimate",
+"""The warning of each estimate status but ``ok``."""
+_AXLE_STATUS_WARNINGS: dict[str, str] = {
+    NoEstimateReason.STANDSTILL: "standstill: vehicle speed below min_vehicle_speed, no estimate",
+    NoEstimateReason.GAP: "gap: too few wheel-speed samples in the derivative window, no estimate",
 }
+"""The warning of each no-estimate reason but ``stale`` (an error)."""
 
 
 def diagnostics_message(
@@ -78,7 +88,7 @@ def diagnostics_message(
                 f"stale input: {', '.join(stale_channels[axle])} older than stale_timeout "
                 "on the data clock"
             )
-        if isinstance(out, AxleStatus) and out.reason == "stale":
+        if isinstance(out, AxleStatus) and out.reason == NoEstimateReason.STALE:
             errors.append(f"stale input: {', '.join(out.channels) or 'unknown'}, no estimate")
         if rejected:
             detail = ", ".join(f"{n} {k}" for k, n in sorted(rejected.items()))
@@ -95,7 +105,7 @@ def diagnostics_message(
         if out is None:
             warnings.append("no estimate yet")
         elif isinstance(out, AxleStatus):
-            if out.reason != "stale":
+            if out.reason != NoEstimateReason.STALE:
                 warnings.append(_AXLE_STATUS_WARNINGS.get(out.reason, out.reason))
         elif out.status in _STATUS_WARNINGS:
             warnings.append(_STATUS_WARNINGS[out.status])
@@ -195,7 +205,7 @@ class DiagnosticsReporter:
         )
         self._reported = current
         surface_changes, self._surface_changes = self._surface_changes, Counter()
-        described = set(REJECTION_REASONS) - {"spike"}
+        described = set(REJECTION_REASONS) - {RejectionReason.SPIKE}
         return diagnostics_message(
             stamp,
             node_name=self.node_name,

@@ -13,28 +13,8 @@ from typing import NamedTuple
 from rosbags.rosbag2 import Reader
 
 from wheel_rail_adhesion.bag.salvage import STORAGE_ERRORS, SalvageReader, one_line, scans_mcap
-from wheel_rail_adhesion.bag.writer import JOINT_STATE, TWIST_STAMPED
+from wheel_rail_adhesion.contract import CHANNELS, EXPECTED_TYPES
 from wheel_rail_adhesion.errors import RecordingError
-from wheel_rail_adhesion.estimation.samples import (
-    BRAKE_TORQUE,
-    CHANNELS,
-    VEHICLE_SPEED,
-    WHEEL_SPEED,
-)
-
-DEFAULT_TOPICS: Mapping[str, str] = {
-    WHEEL_SPEED: "/wheel_speed",
-    VEHICLE_SPEED: "/vehicle_speed",
-    BRAKE_TORQUE: "/brake_torque",
-}
-"""Topic of each channel in the recording contract (bag-format.md)."""
-
-EXPECTED_TYPES: Mapping[str, str] = {
-    WHEEL_SPEED: JOINT_STATE,
-    VEHICLE_SPEED: TWIST_STAMPED,
-    BRAKE_TORQUE: JOINT_STATE,
-}
-"""Message type of each channel (bag-format.md)."""
 
 
 def check_metadata_text(path: Path) -> None:

@@ -31,13 +31,7 @@ from typing import Any
 from rosbags.rosbag2 import Reader
 from rosbags.serde import SerdeError
 
-from wheel_rail_adhesion.bag.facts import (
-    DEFAULT_TOPICS,
-    EXPECTED_TYPES,
-    check_metadata_text,
-    check_topics,
-    open_reader,
-)
+from wheel_rail_adhesion.bag.facts import check_metadata_text, check_topics, open_reader
 from wheel_rail_adhesion.bag.salvage import STORAGE_ERRORS, SalvageReader, one_line, scans_mcap
 from wheel_rail_adhesion.bag.writer import (
     joint_state_message,
@@ -45,19 +39,23 @@ from wheel_rail_adhesion.bag.writer import (
     twist_stamped_message,
     write_bag,
 )
-from wheel_rail_adhesion.errors import IncompleteRecordingError, RecordingError
-from wheel_rail_adhesion.estimation.samples import (
+from wheel_rail_adhesion.contract import (
     BRAKE_TORQUE,
+    DEFAULT_TOPICS,
+    EXPECTED_TYPES,
     JOINT_STATE_FIELD,
+    METADATA_FILE_NAME,
+    RIG_FILE_NAME,
     VEHICLE_SPEED,
     WHEEL_SPEED,
-    Sample,
-    stamp_to_seconds,
 )
+from wheel_rail_adhesion.errors import IncompleteRecordingError, RecordingError
+from wheel_rail_adhesion.estimation.samples import Sample, stamp_to_seconds
 
 __all__ = [
     "DEFAULT_TOPICS",
     "EXPECTED_TYPES",
+    "RIG_FILE_NAME",
     "IncompleteRecordingError",
     "Recording",
     "RecordingError",
@@ -68,9 +66,6 @@ __all__ = [
     "twist_stamped_message",
     "write_bag",
 ]
-
-RIG_FILE_NAME = "rig.yaml"
-"""Name of the rig parameter sheet beside ``metadata.yaml``."""
 
 
 class Recording:
@@ -198,7 +193,7 @@ def open_recording(
         raise RecordingError(
             f"{root}: not a directory; a recording is a rosbag2 folder with metadata.yaml"
         )
-    if not (root / "metadata.yaml").is_file():
+    if not (root / METADATA_FILE_NAME).is_file():
         raise RecordingError(f"{root}: no metadata.yaml; not a rosbag2 recording folder")
 
     topic_of = {
@@ -208,7 +203,7 @@ def open_recording(
     }
     if len(set(topic_of.values())) != len(topic_of):
         raise RecordingError(f"{root}: the channels need three different topics, got {topic_of}")
-    check_metadata_text(root / "metadata.yaml")
+    check_metadata_text(root / METADATA_FILE_NAME)
 
     reader, scan_reason = open_reader(root)
     try:

@@ -14,16 +14,22 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from wheel_rail_adhesion.contract import TRUTH_COLUMNS, TRUTH_FILE_NAME
 from wheel_rail_adhesion.errors import RecordingError
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 
-Array = NDArray[np.float64]
+__all__ = [
+    "TRUTH_COLUMNS",
+    "TRUTH_FILE_NAME",
+    "LimitScores",
+    "Truth",
+    "limit_errors",
+    "load_truth",
+    "score_limits",
+    "truth_beside",
+]
 
-TRUTH_COLUMNS = ("t", "V", "omega", "Tb", "s", "mu", "mu_max", "s_opt")
-"""The columns every truth.csv holds (bag-format.md): t [s], V [m/s], omega [rad/s], Tb
-[N m], s, mu, mu_max, s_opt [-]."""
-TRUTH_FILE_NAME = "truth.csv"
-"""A simulated recording's ground truth, beside its metadata.yaml."""
+Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -13,8 +13,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.store import Typestore
 
-JOINT_STATE = "sensor_msgs/msg/JointState"
-TWIST_STAMPED = "geometry_msgs/msg/TwistStamped"
+from wheel_rail_adhesion.contract import JOINT_STATE, TWIST_STAMPED
 
 
 @cache

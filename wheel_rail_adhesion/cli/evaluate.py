@@ -81,10 +81,3 @@ def run(args: argparse.Namespace) -> int:
     )
     print(format_summary(result))
     return 0
-
-
-def user_errors() -> tuple[type[Exception], ...]:
-    """The runners' own error (e.g. --scheduler without the distributed package)."""
-    from wheel_rail_adhesion.errors import TuneError
-
-    return (TuneError,)

@@ -22,6 +22,7 @@ from bisect import bisect_left
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from wheel_rail_adhesion.contract import RejectionReason
 from wheel_rail_adhesion.estimation.samples import (
     BRAKE_TORQUE,
     CHANNELS,
@@ -193,13 +194,13 @@ class InputAligner:
         reset = False
         if sample.stamp < self.clock - self.backward_jump:
             if not self._continues_restart(sample):
-                return AlignerResult(rejected="stale_stamp")
+                return AlignerResult(rejected=RejectionReason.STALE_STAMP)
             self.reset()
             reset = True
         elif self._backward_run:
             self._backward_run = []
         if not self._insert(sample):
-            return AlignerResult(rejected="duplicate_stamp")
+            return AlignerResult(rejected=RejectionReason.DUPLICATE_STAMP)
         if sample.stamp > self.clock:
             self.clock = sample.stamp
         self._until_trim -= 1
@@ -243,14 +244,14 @@ class InputAligner:
 
     def _validate(self, sample: Sample) -> str | None:
         if sample.channel not in CHANNELS:
-            return "unknown_channel"
+            return RejectionReason.UNKNOWN_CHANNEL
         if not (math.isfinite(sample.stamp) and math.isfinite(sample.value)):
-            return "non_finite"
+            return RejectionReason.NON_FINITE
         if sample.channel != VEHICLE_SPEED and sample.axle not in self._pending:
-            return "unknown_axle"
+            return RejectionReason.UNKNOWN_AXLE
         if sample.channel == WHEEL_SPEED and sample.stamp <= self._last_emitted[sample.axle]:
             backward = sample.stamp < self.clock - self.backward_jump
-            return None if backward else "out_of_order"
+            return None if backward else RejectionReason.OUT_OF_ORDER
         return None
 
     def _insert(self, sample: Sample) -> bool:

@@ -19,6 +19,7 @@ from typing import Any
 
 from wheel_rail_adhesion.config.keys import ESTIMATOR_KEYS
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
+from wheel_rail_adhesion.contract import EstimateStatus, NoEstimateReason, RejectionReason
 from wheel_rail_adhesion.errors import ConfigurationError
 from wheel_rail_adhesion.estimation.alignment import AlignedSample, InputAligner
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
@@ -362,13 +363,13 @@ class _Axle:
         trusted = self.guard.publish(bank.limit)
         lim = trusted.limit
         if self.guard.peak_creepage_seen < EXCITATION_FRACTION * lim.optimal_creepage:
-            status = "not_excited"
+            status = EstimateStatus.NOT_EXCITED
         elif trusted.mismatch:
-            status = "model_mismatch"
+            status = EstimateStatus.MODEL_MISMATCH
         elif lim.adhesion_limit_std > LOW_CONFIDENCE * abs(lim.adhesion_limit):
-            status = "low_confidence"
+            status = EstimateStatus.LOW_CONFIDENCE
         else:
-            status = "ok"
+            status = EstimateStatus.OK
         offset = self.calibration.creepage_offset
         return AdhesionEstimate(
             m.stamp,
@@ -511,7 +512,7 @@ class AdhesionEstimator:
         for name in self.axles:
             last = self.aligner.last_wheel_speed_stamp(name)
             if math.isfinite(clock) and clock - last > self.config.stale_timeout:
-                out.append(AxleStatus(clock, name, "stale", (WHEEL_SPEED,)))
+                out.append(AxleStatus(clock, name, NoEstimateReason.STALE, (WHEEL_SPEED,)))
         return out
 
     def _process(self, aligned: Sequence[AlignedSample]) -> list[Output]:
@@ -542,5 +543,5 @@ class AdhesionEstimator:
         spikes = builder.rejected_spikes
         m = builder.add(a)
         if builder.rejected_spikes > spikes:
-            self.counters["spike"] += 1
+            self.counters[RejectionReason.SPIKE] += 1
         return m

@@ -16,6 +16,7 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
+from wheel_rail_adhesion.contract import NoEstimateReason
 from wheel_rail_adhesion.estimation.alignment import AlignedSample
 from wheel_rail_adhesion.estimation.outputs import AxleStatus
 from wheel_rail_adhesion.estimation.samples import WHEEL_SPEED
@@ -126,9 +127,9 @@ class MeasurementBuilder:
         newest = window[-1]
         if any(s.stale for s in window):
             stale = tuple(sorted({c for s in window for c in s.stale}))
-            return MeasurementStatus(newest.stamp, self.axle, "stale", stale)
+            return MeasurementStatus(newest.stamp, self.axle, NoEstimateReason.STALE, stale)
         if len(window) < 3 or newest.stamp - window[0].stamp < 0.5 * self.window:
-            return MeasurementStatus(newest.stamp, self.axle, "gap", (WHEEL_SPEED,))
+            return MeasurementStatus(newest.stamp, self.axle, NoEstimateReason.GAP, (WHEEL_SPEED,))
         # least-squares line through omega(t), in one pass of plain sums (the window holds
         # ~8 samples; times relative to the newest keep the sums well conditioned)
         n = len(window)
@@ -144,7 +145,7 @@ class MeasurementBuilder:
             sq += s.brake_torque
         speed = sv / n
         if not speed >= self.min_vehicle_speed:
-            return MeasurementStatus(newest.stamp, self.axle, "standstill")
+            return MeasurementStatus(newest.stamp, self.axle, NoEstimateReason.STANDSTILL)
         sxx = stt - st * st / n
         sxy = stw - st * sw / n
         return self._pair(t_ref + st / n, speed, sw / n, sxy / sxx, sq / n, n, sxx)

@@ -6,21 +6,28 @@ samples and feed the same :class:`~wheel_rail_adhesion.estimation.alignment.Inpu
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
-WHEEL_SPEED = "wheel_speed"
-"""Channel of the wheel angular speed omega [rad/s], positive forward, per axle."""
-VEHICLE_SPEED = "vehicle_speed"
-"""Channel of the vehicle (roller surface) speed V [m/s], positive forward, shared."""
-BRAKE_TORQUE = "brake_torque"
-"""Channel of the brake torque T_b [N m] on the wheelset, positive retards the wheel."""
+# the channels (the recording contract), re-exported for the estimator's users
+from wheel_rail_adhesion.contract import (
+    BRAKE_TORQUE,
+    CHANNELS,
+    JOINT_STATE_FIELD,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+)
 
-CHANNELS = (WHEEL_SPEED, VEHICLE_SPEED, BRAKE_TORQUE)
-
-JOINT_STATE_FIELD: Mapping[str, str] = {WHEEL_SPEED: "velocity", BRAKE_TORQUE: "effort"}
-"""JointState array carrying each per-axle channel (bag-format.md)."""
+__all__ = [
+    "BRAKE_TORQUE",
+    "CHANNELS",
+    "JOINT_STATE_FIELD",
+    "VEHICLE_SPEED",
+    "WHEEL_SPEED",
+    "Sample",
+    "Stamp",
+    "stamp_to_seconds",
+]
 
 
 class Stamp(Protocol):

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from wheel_rail_adhesion.errors import UsageError
 from wheel_rail_adhesion.evaluation.execute import run_scenario, simulation_key
 from wheel_rail_adhesion.evaluation.matrix import MatrixScenario, select
 from wheel_rail_adhesion.evaluation.tables import write_outputs
@@ -93,10 +94,10 @@ def evaluate(
     cache_dir: Path | None = None,
     progress: bool = True,
 ) -> EvaluationResult:
-    """Select, run and report the matrix into ``out``; ValueError when nothing matches."""
+    """Select, run and report the matrix into ``out``; UsageError when nothing matches."""
     scenarios = select(part, subset, contains)
     if not scenarios:
-        raise ValueError(f"no scenario of part {part!r}, subset {subset!r} contains {contains!r}")
+        raise UsageError(f"no scenario of part {part!r}, subset {subset!r} contains {contains!r}")
     started = time.perf_counter()
     rows, runner = run_matrix(
         scenarios,

@@ -35,6 +35,7 @@ from dataclasses import dataclass, replace
 from itertools import combinations, product
 
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
+from wheel_rail_adhesion.errors import UsageError
 from wheel_rail_adhesion.sim.profiles import CreepageProfile, SpeedProfile, SupplySchedule
 from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG, KMH, sweep_profile
 from wheel_rail_adhesion.sim.sensors import SensorSuite
@@ -136,10 +137,10 @@ class MatrixScenario:
         )
         for value, allowed in checks:
             if value not in allowed:
-                raise ValueError(f"scenario {self.name}: {value!r} not one of {allowed}")
+                raise UsageError(f"scenario {self.name}: {value!r} not one of {allowed}")
         unknown = [e for e in self.effects if e not in EFFECT_VARIANTS]
         if unknown:
-            raise ValueError(f"scenario {self.name}: unknown effect(s) {unknown}")
+            raise UsageError(f"scenario {self.name}: unknown effect(s) {unknown}")
 
     @property
     def clean(self) -> bool:
@@ -354,7 +355,7 @@ def _name(index: int, part: str, settings: dict[str, object], rig: str) -> str:
 def build_matrix(part: str) -> list[MatrixScenario]:
     """Every run of ``part`` ('tune' or 'accept'), in a fixed order."""
     if part not in PARTS:
-        raise ValueError(f"unknown part {part!r}; one of {', '.join(PARTS)}")
+        raise UsageError(f"unknown part {part!r}; one of {', '.join(PARTS)}")
     rigs = PART_RIGS[part]
     out = []
     for i, settings in enumerate(_design(part)):
@@ -385,7 +386,7 @@ def select(
     """The runs of ``part`` ('tune', 'accept' or 'all') in ``subset`` ('small' or 'full')
     whose names contain ``contains`` (case-sensitive substring; None: all)."""
     if subset not in ("small", "full"):
-        raise ValueError(f"unknown subset {subset!r}; one of small, full")
+        raise UsageError(f"unknown subset {subset!r}; one of small, full")
     parts = PARTS if part == "all" else (part,)
     runs: list[MatrixScenario] = []
     for p in parts:

@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from wheel_rail_adhesion.contract import METADATA_FILE_NAME
 from wheel_rail_adhesion.tuning.report import (
     build_report,
     carried_keys,
@@ -84,7 +85,7 @@ def prepare(bag: Path, params: Path | None, law: str | None) -> Bag:
     from wheel_rail_adhesion.config.loading import load_configuration
 
     bag = Path(bag).resolve()
-    if not (bag / "metadata.yaml").is_file():
+    if not (bag / METADATA_FILE_NAME).is_file():
         open_recording(bag)  # not a recording folder: the reader says what is wrong
     rig, config = load_configuration(bag, params, law)
     return Bag(bag, recording_digest(bag), rig.to_params() | config.to_params())

@@ -1,0 +1,87 @@
+"""Tests of the matrix campaign: runners, the four outputs, and the ``evaluate`` command."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from wheel_rail_adhesion.cli.main import main
+from wheel_rail_adhesion.evaluation.campaign import format_summary, run_matrix
+from wheel_rail_adhesion.evaluation.matrix import build_matrix
+from wheel_rail_adhesion.evaluation.tables import write_outputs
+from wheel_rail_adhesion.tuning.runners import LocalRunner
+
+
+def test_the_local_pool_maps_any_function_like_the_loop() -> None:
+    arguments = [(3.0, 4.0), (5.0, 12.0), (8.0, 15.0)]
+    with LocalRunner(2) as pool:
+        pooled = dict(pool.map(math.hypot, arguments))
+    with LocalRunner(1) as loop:
+        looped = dict(loop.map(math.hypot, arguments))
+    assert pooled == looped == {0: 5.0, 1: 13.0, 2: 17.0}
+
+
+@pytest.fixture(scope="module")
+def outputs(tmp_path_factory: pytest.TempPathFactory) -> tuple[list[dict[str, object]], Path]:
+    """Two short runs (a wet->dry WSP cycling and a thermal sweep) through the campaign."""
+    tune = build_matrix("tune")
+    scenarios = [replace(tune[22], duration=8.0), replace(tune[24], duration=9.0)]
+    root = tmp_path_factory.mktemp("matrix")
+    rows, runner = run_matrix(scenarios, workers=1, cache_dir=root / "cache", progress=False)
+    assert runner == "local, 1 worker process(es)"
+    write_outputs(rows, root / "out", title="test matrix")
+    return rows, root / "out"
+
+
+def test_rows_come_in_matrix_order_with_a_verdict(
+    outputs: tuple[list[dict[str, object]], Path],
+) -> None:
+    rows, _ = outputs
+    assert [r["name"] for r in rows] == [build_matrix("tune")[i].name for i in (22, 24)]
+    for r in rows:
+        assert r["passed"] == (r["pass_trust"] and r["pass_sharp"])
+        assert bool(r["failures"]) == (not r["passed"])
+        assert 0.0 <= float(r["coverage"]) <= 1.0  # type: ignore[arg-type]
+    assert math.isfinite(float(rows[0]["follow_time"])) or rows[0]["follow_time"] == math.inf  # type: ignore[arg-type]
+    assert math.isnan(float(rows[1]["follow_time"]))  # type: ignore[arg-type]  # no change
+
+
+def test_the_four_files(outputs: tuple[list[dict[str, object]], Path]) -> None:
+    rows, out = outputs
+    with (out / "matrix.csv").open() as f:
+        table = list(csv.DictReader(f))
+    assert [r["name"] for r in table] == [r["name"] for r in rows]
+    assert float(table[1]["median_error"]) == rows[1]["median_error"]
+    md = (out / "matrix.md").read_text()
+    assert all(f"`{r['name']}`" in md for r in rows) and "≥ 90%" in md
+    summary = (out / "summary.md").read_text()
+    passed = sum(bool(r["passed"]) for r in rows)
+    assert f"| all (2) | {passed}/2 |" in summary
+    assert f"Failing runs: {2 - passed} of 2." in summary
+    assert (out / "matrix.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_command_is_registered_and_refuses_an_empty_selection(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["evaluate", "--out", str(tmp_path), "--filter", "no-such-run", "--workers", "1"]
+    assert main(argv) == 2
+    assert "no scenario of part 'all', subset 'full' contains 'no-such-run'" in (
+        capsys.readouterr().err
+    )
+    assert main(["evaluate", "--out", str(tmp_path), "--subset", "medium"]) == 2
+    assert main(["evaluate", "--out", str(tmp_path), "--workers", "0", "--filter", "T00"]) == 2
+    assert "--workers must be >= 1" in capsys.readouterr().err
+
+
+def test_summary_lines(outputs: tuple[list[dict[str, object]], Path]) -> None:
+    from wheel_rail_adhesion.evaluation.campaign import EvaluationResult
+
+    rows, out = outputs
+    text = format_summary(EvaluationResult(rows, {"csv": out / "matrix.csv"}, "local", 1.0))  # type: ignore[arg-type]
+    passed = sum(bool(r["passed"]) for r in rows)
+    assert text.splitlines()[0] == f"{passed}/2 scenarios pass (local, 1 s)"
