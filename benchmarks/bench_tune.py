@@ -5,9 +5,10 @@ a Dask ``LocalCluster`` (one worker process per worker, one thread each).
 The workload is one batch (``rounds`` 0): the start and ``--candidates`` Sobol candidates
 on the three bundled recordings, each configuration into a fresh output folder (no
 cache). Timed: the task runs (``evaluations.seconds``: worker start-up of the pool
-included, the Dask cluster's start-up not) and the whole ``tune`` call. No target: the
-figures and the scaling (throughput / throughput with 1 worker) are printed, and whether
-every configuration wrote the same tuned.yaml. Exits 0 unless something crashes.
+included, the Dask cluster's start-up not) and the whole ``tune`` call. The figures and
+the scaling (throughput / throughput with 1 worker) are reported; judged: every
+configuration evaluates the same number of tasks and writes the same tuned.yaml (the
+runners must not change the result). Exits 1 when they differ.
 
     .venv/bin/python benchmarks/bench_tune.py [--candidates N] [--workers 1 2]
 """
@@ -109,8 +110,10 @@ def main(argv: list[str] | None = None) -> int:
             f"{row['total']:9.1f} {cluster}"
         )
     same = all(r["tuned"] == rows[0]["tuned"] for r in rows)
-    print(f"same tuned.yaml from every runner: {'yes' if same else 'NO'}")
-    return 0
+    tasks = all(r["tasks"] == rows[0]["tasks"] for r in rows)
+    print(f"same tuned.yaml from every runner: {'yes' if same else 'NO'}  (target: yes)")
+    print(f"same tasks from every runner: {'yes' if tasks else 'NO'}  (target: yes)")
+    return 0 if same and tasks else 1
 
 
 if __name__ == "__main__":
