@@ -85,3 +85,21 @@ def test_summary_lines(outputs: tuple[list[dict[str, object]], Path]) -> None:
     text = format_summary(EvaluationResult(rows, {"csv": out / "matrix.csv"}, "local", 1.0))  # type: ignore[arg-type]
     passed = sum(bool(r["passed"]) for r in rows)
     assert text.splitlines()[0] == f"{passed}/2 scenarios pass (local, 1 s)"
+
+
+def test_dask_gives_the_local_rows(tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed")
+    scenarios = [replace(build_matrix("accept")[28], duration=6.0)]  # radius +3 mm, heavy rig
+    local, _ = run_matrix(scenarios, cache_dir=tmp_path, progress=False)
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        remote, runner = run_matrix(
+            scenarios, scheduler=cluster.scheduler_address, cache_dir=tmp_path, progress=False
+        )
+    assert runner.startswith("dask, scheduler")
+
+    def figures(row: dict[str, object]) -> dict[str, object]:  # NaN compares as text
+        return {k: repr(v) for k, v in row.items() if k not in ("simulate_s", "estimate_s")}
+
+    assert [figures(r) for r in remote] == [figures(r) for r in local]
