@@ -266,3 +266,107 @@ def test_ci_script_runs_make_test() -> None:
     assert "set -euo pipefail" in text
     assert re.search(r"^make test$", text, re.MULTILINE)
     assert os.access(script, os.X_OK)
+
+
+# --- the layout: subpackages, their public names and what they may import -----------------
+
+SUBPACKAGES = sorted(p.parent.name for p in (REPO / PACKAGE).glob("*/__init__.py"))
+ROS_MODULES = {
+    "rclpy",
+    "rcl_interfaces",
+    "builtin_interfaces",
+    "std_msgs",
+    "sensor_msgs",
+    "geometry_msgs",
+    "diagnostic_msgs",
+    "rosgraph_msgs",
+    "wheel_rail_adhesion_msgs",
+}
+MAY_NOT_IMPORT = {
+    "physics": {"config", "estimation", "bag", "ros", "replay", "analysis", "tuning", "sim"},
+    "estimation": {"bag", "ros", "replay", "analysis", "tuning", "sim", "cli", "evaluation"},
+    "bag": {"ros", "replay", "analysis", "tuning", "sim", "cli", "evaluation"},
+    "config": {"ros", "replay", "analysis", "tuning", "sim", "cli", "evaluation"},
+}
+"""Subpackages a subpackage must not import (the data's way reads top-down)."""
+
+
+def _imports(path: Path) -> set[str]:
+    """Absolute module names imported anywhere in ``path`` (also inside functions)."""
+    names: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names.add(node.module)
+    return names
+
+
+def test_top_level_has_at_most_six_modules() -> None:
+    modules = sorted(p.name for p in (REPO / PACKAGE).glob("*.py"))
+    assert len(modules) <= 6, modules
+    assert len(SUBPACKAGES) >= 5
+
+
+@pytest.mark.parametrize("name", SUBPACKAGES)
+def test_each_subpackage_states_what_lives_there_and_may_import(name: str) -> None:
+    import importlib
+
+    module = importlib.import_module(f"{PACKAGE}.{name}")
+    doc = module.__doc__ or ""
+    assert "May import" in doc, name
+    on_disk = {p.stem for p in (REPO / PACKAGE / name).glob("*.py") if p.stem != "__init__"}
+    if name == "control":  # re-exports its public classes
+        assert set(module.__all__) <= {n for n in dir(module) if not n.startswith("_")}
+        return
+    assert sorted(module.__all__) == sorted(on_disk), name
+    for sub in on_disk:
+        assert f"    {sub}" in doc or f"{sub}," in doc or f" {sub}:" in doc, (name, sub)
+
+
+def test_no_module_over_450_lines() -> None:
+    long = {
+        str(p.relative_to(REPO)): n
+        for p in (REPO / PACKAGE).rglob("*.py")
+        if (n := len(p.read_text(encoding="utf-8").splitlines())) > 450
+    }
+    assert not long, long
+
+
+def test_only_ros_imports_rclpy_and_ros_messages() -> None:
+    offenders = {}
+    for path in (REPO / PACKAGE).rglob("*.py"):
+        if path.parent.name == "ros":
+            continue
+        ros = {n for n in _imports(path) if n.split(".")[0] in ROS_MODULES}
+        if ros:
+            offenders[str(path.relative_to(REPO))] = sorted(ros)
+    assert not offenders, offenders
+
+
+@pytest.mark.parametrize("name", sorted(MAY_NOT_IMPORT))
+def test_the_core_does_not_import_downstream(name: str) -> None:
+    offenders = {}
+    for path in (REPO / PACKAGE / name).glob("*.py"):
+        bad = {
+            n
+            for n in _imports(path)
+            if n.startswith(f"{PACKAGE}.") and n.split(".")[1] in MAY_NOT_IMPORT[name]
+        }
+        if bad:
+            offenders[path.name] = sorted(bad)
+    assert not offenders, offenders
+
+
+def test_contract_and_errors_import_only_the_standard_library() -> None:
+    import sys
+
+    for name in ("contract", "errors"):
+        outside = {
+            n
+            for n in _imports(REPO / PACKAGE / f"{name}.py")
+            if n.split(".")[0] not in sys.stdlib_module_names
+            and n != "__future__"
+            and not n.startswith(f"{PACKAGE}.")
+        }
+        assert not outside, (name, outside)

@@ -1,1 +1,24 @@
-"""analysis"""
+"""The analyser: which effect the model lacks in a recording, fitted, with the error before
+and after (``wheel-rail-adhesion analyze``), and its live form on a rolling window.
+
+Modules:
+    fit: the base model's residual, candidate effects, cross-validation and BIC.
+    selection: forward selection of effects, stamping delays among them.
+    delays: per-channel stamping delays from the recording alone.
+    segments: changes of surface found on the residual.
+    live: the analyser on a rolling window in a worker process.
+    report: the analysis of a recording and its report files.
+
+May import: numpy, scipy, matplotlib; :mod:`~wheel_rail_adhesion.physics`,
+:mod:`~wheel_rail_adhesion.estimation`, :mod:`~wheel_rail_adhesion.config`,
+:mod:`~wheel_rail_adhesion.bag`, the top-level modules.
+"""
+
+__all__ = [
+    "delays",
+    "fit",
+    "live",
+    "report",
+    "segments",
+    "selection",
+]

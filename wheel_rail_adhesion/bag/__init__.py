@@ -1,1 +1,25 @@
-"""bag"""
+"""Recordings and output messages without ROS (rosbags only): reading a recording into
+samples, the estimator's outputs as ROS messages, /diagnostics, truth files.
+
+Modules:
+    facts: a recording's metadata and topics checked against the contract.
+    reader: a recording folder read into time-ordered samples (``open_recording``).
+    salvage: the intact part of a damaged MCAP file.
+    writer: rosbag2 folders written (simulated recordings, output bags).
+    messages: the estimator's outputs as messages, serialised once (node and replay).
+    diagnostics: the per-axle /diagnostics report (``DiagnosticsReporter``).
+    truth: the simulator's truth.csv and how well estimates match it.
+
+May import: rosbags, numpy; :mod:`~wheel_rail_adhesion.estimation` (samples, outputs),
+:mod:`~wheel_rail_adhesion.contract`, :mod:`~wheel_rail_adhesion.errors`. Never rclpy.
+"""
+
+__all__ = [
+    "diagnostics",
+    "facts",
+    "messages",
+    "reader",
+    "salvage",
+    "truth",
+    "writer",
+]

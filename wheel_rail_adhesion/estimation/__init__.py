@@ -1,1 +1,37 @@
-"""estimation"""
+"""The estimator, as the data flows: samples -> alignment -> plausibility gate ->
+measurement -> law filter (bank) -> limit propagation -> trust check -> outputs. The one
+code path the node and the replay share; no ROS, no files.
+
+Modules:
+    samples: the input, one sensor reading on the sensor clock.
+    alignment: the three asynchronous streams aligned on the sensor clock.
+    plausibility: each sample checked against what a wheelset can do.
+    measurement: aligned samples to one adhesion measurement per publish period.
+    radius_calibration: the rolling-radius error learnt while rolling freely.
+    creep_curve: the creep curve family the filter estimates (a law inside Polach).
+    law_filter: the extended Kalman filter on one curve's parameters.
+    law_bank: a bank of law filters with model probabilities (``friction_law: auto``).
+    limit_propagation: the limit's mean and spread by the unscented transform.
+    trust: what the published limit may claim, checked against the data.
+    estimator: the estimator that runs all of it per axle.
+    outputs: what it says per axle (``AdhesionEstimate``, ``AxleStatus``).
+
+May import: numpy, scipy, filterpy, numba; :mod:`~wheel_rail_adhesion.physics`,
+:mod:`~wheel_rail_adhesion.config` (keys, rig sheet), :mod:`~wheel_rail_adhesion.contract`,
+:mod:`~wheel_rail_adhesion.errors`. Never rclpy, rosbags or a file format.
+"""
+
+__all__ = [
+    "alignment",
+    "creep_curve",
+    "estimator",
+    "law_bank",
+    "law_filter",
+    "limit_propagation",
+    "measurement",
+    "outputs",
+    "plausibility",
+    "radius_calibration",
+    "samples",
+    "trust",
+]
