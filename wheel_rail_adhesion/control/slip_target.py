@@ -18,7 +18,8 @@ measured slope of the curve instead (:class:`EstimateGuidedTarget`). A detected 
 surface (``surface_change``) with less adhesion than before drops the target to
 ``surface_change_factor`` of its value - the classic wheel-slide-protection reaction of
 releasing on a sudden loss of adhesion. No estimate (stale inputs, standstill, none yet, or
-none for ``estimate_timeout``) holds at most the ``fallback_creepage``.
+none for ``estimate_timeout``) holds at most the ``fallback_creepage``, the installation's
+commissioning creepage.
 
 Setting the creep reference at the estimated optimum of the adhesion characteristic is the
 estimator-guided slip control of Pichlik & Zdenek (2018), whose unscented Kalman filter
@@ -63,7 +64,8 @@ class TargetParameters:
     ``estimate_timeout`` [s]; an s_opt at or above ``peakless_creepage`` [-] means the
     model found no peak within its search range; ``dither_amplitude`` [-] and
     ``dither_frequency`` [Hz], the elasticity's ``gain_window`` [s] and its thresholds
-    ``min_elasticity`` and ``high_elasticity`` [-] (see :class:`EstimateGuidedTarget`).
+    ``min_elasticity`` and ``high_elasticity`` [-] and the largest standard error of a
+    usable elasticity ``elasticity_error`` [-] (see :class:`EstimateGuidedTarget`).
     """
 
     sigma_backoff: float = 0.5
@@ -83,6 +85,7 @@ class TargetParameters:
     gain_window: float = 1.0
     min_elasticity: float = 0.05
     high_elasticity: float = 0.2
+    elasticity_error: float = 0.05
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.min_backoff <= self.max_backoff < 1.0:
@@ -136,7 +139,9 @@ class EstimateGuidedTarget:
     only when the measured elasticity exceeds ``high_elasticity`` (the data say the peak is
     still ahead, whatever the model says). Otherwise the level seeks on the elasticity
     alone: up at the probing rate while e > ``min_elasticity``, held on the flat top, down
-    past the peak (e < 0). Falls are immediate, rises rate-limited.
+    past the peak (e < 0), and back to ``fallback_creepage`` (the commissioning value of
+    the installation) while no elasticity can be told from the noise. Falls are
+    immediate, rises rate-limited.
     """
 
     def __init__(self, parameters: TargetParameters | None = None) -> None:
@@ -180,17 +185,21 @@ class EstimateGuidedTarget:
         self.goal = backed_off_creepage(output, p) if reliable else None
 
     def _elasticity(self) -> float | None:
-        """e of the class docstring over the window, or None while it is too short."""
+        """e of the class docstring over the window, or None while the window is short or
+        e's standard error exceeds ``elasticity_error`` (noise, e.g. at low speed)."""
         p = self.parameters
-        if len(self._window) < 10 or self._window[-1][0] - self._window[0][0] < 0.8 * p.gain_window:
+        window = self._window
+        if len(window) < 10 or window[-1][0] - window[0][0] < 0.8 * p.gain_window:
             return None
-        data = np.array(self._window)
+        data = np.array(window)
         t, ln_s, ln_mu = data[:, 0] - data[-1, 0], data[:, 1], data[:, 2]
-        if float(np.std(ln_s)) < 0.25 * p.dither_amplitude:
-            return None  # too little creepage variation to tell a slope
         design = np.column_stack([np.ones_like(t), t, ln_s])
-        coefficients, *_ = np.linalg.lstsq(design, ln_mu, rcond=None)
-        return float(coefficients[2])
+        coefficients, residuals, rank, _ = np.linalg.lstsq(design, ln_mu, rcond=None)
+        if rank < 3 or residuals.size == 0:
+            return None
+        variance = float(residuals[0]) / (len(window) - 3)
+        error = math.sqrt(variance * float(np.linalg.inv(design.T @ design)[2, 2]))
+        return float(coefficients[2]) if error < p.elasticity_error else None
 
     def target(self, now: float, period: float) -> float:
         """The target creepage magnitude s* [-] for the period of ``period`` [s] at ``now``."""
@@ -204,9 +213,11 @@ class EstimateGuidedTarget:
             desired = self.goal
             if e is not None and e > p.high_elasticity:
                 desired = max(desired, self.level + rise)
-        elif e is not None and e > p.min_elasticity:
+        elif e is None:
+            desired = p.fallback_creepage
+        elif e > p.min_elasticity:
             desired = self.level + rise
-        elif e is not None and e < 0.0:
+        elif e < 0.0:
             desired = self.level * (1.0 - p.probe_rate * period)
         else:
             desired = self.level

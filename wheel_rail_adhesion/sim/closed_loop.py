@@ -26,9 +26,10 @@ estimator at its receive time, through ``AdhesionEstimator.add(sample)`` - the n
 and each estimate reaches the controller when it is made. The controller samples its own
 wheel and vehicle speed sensors at its rate and sets the torque through
 :class:`~wheel_rail_adhesion.control.creepage_loop.CreepageLoop`, its target from one of
-three sources: the estimate (``estimator_guided``), a constant tuned for dry rail
-(``fixed_creepage``), or the truth (``oracle``: the true optimal creepage at the current
-speed and surface, in the controller's measured creepage).
+three sources: the estimate (``estimator_guided``, the dry-tuned constant its
+commissioning fallback), a constant tuned for dry rail (``fixed_creepage``), or the truth
+(``oracle``: the true optimum at the present speed and surface, as the controller measures
+creepage).
 """
 
 from __future__ import annotations
@@ -45,7 +46,11 @@ from wheel_rail_adhesion.control.creepage_loop import (
     CreepageLoop,
     LoopParameters,
 )
-from wheel_rail_adhesion.control.slip_target import EstimateGuidedTarget, FixedTarget
+from wheel_rail_adhesion.control.slip_target import (
+    EstimateGuidedTarget,
+    FixedTarget,
+    TargetParameters,
+)
 from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator, EstimatorConfig
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.samples import (
@@ -202,6 +207,90 @@ def dry_tuned_creepage(scenario: LoopScenario, *, points: int = 24) -> float:
     return float(candidates[int(np.argmax(utilisation))])
 
 
+class LoopPlant:
+    """The rig's state (omega [rad/s], V [m/s], distance x [m], T_b [N m], layer h [-],
+    temperature rise T [K]) and its integration step (module docstring)."""
+
+    def __init__(self, scenario: LoopScenario) -> None:
+        rig, effects = BUNDLED_RIG, scenario.effects
+        self.scenario = scenario
+        self.contact = build_contact(scenario)
+        self.true_radius = effects.creepage_offset.true_radius(rig.wheel_radius)
+        self.radius_error = self.true_radius / rig.wheel_radius - 1.0
+        self._width = 2.0 * rig.contact_semi_axis_b
+        self._band_area = self._width * 2.0 * np.pi * RollerDrive().radius
+        self.speed, self.distance, self.torque, self.temperature = (
+            scenario.initial_speed,
+            0.0,
+            0.0,
+            0.0,
+        )
+        self.omega = self.speed / self.true_radius
+        self.layer = scenario.patches.supply(0.0)
+
+    @property
+    def creepage(self) -> float:
+        """True creepage s = (V - omega R_t)/V [-]."""
+        return (self.speed - self.omega * self.true_radius) / self.speed
+
+    @property
+    def finished(self) -> bool:
+        """The speed has reached the scenario's ``end_speed``."""
+        sc = self.scenario
+        return self.speed <= sc.end_speed if sc.mode == BRAKING else self.speed >= sc.end_speed
+
+    def optimal_measured_creepage(self) -> float:
+        """The true optimal creepage magnitude at the present speed and surface, as the
+        controller measures creepage (declared radius): the oracle's target [-]."""
+        _, s_opt = self.contact.limit(self.speed, self.layer, self.temperature)
+        e = self.radius_error
+        signed = float(s_opt) if self.scenario.mode == BRAKING else -float(s_opt)
+        measured = (signed + e) / (1.0 + e)
+        return measured if self.scenario.mode == BRAKING else -measured
+
+    def step(self, command: float, dt: float) -> None:
+        """Advance by ``dt`` [s] with the torque demand ``command`` [N m] (contract sign)."""
+        rig, sc = BUNDLED_RIG, self.scenario
+        n, Q, J, R = rig.contacts_per_axle, rig.normal_load, rig.wheel_inertia, self.true_radius
+        m_e, omega, speed, s = sc.equivalent_mass, self.omega, self.speed, self.creepage
+        ds, dv = 1e-7, 1e-4
+        mus = self.contact.adhesion(
+            np.array([s, s + ds, s]),
+            np.array([speed, speed, speed + dv]),
+            self.layer,
+            self.temperature,
+        )
+        mu = float(mus[0])
+        mu_s, mu_v_at_s = (mus[1] - mu) / ds, (mus[2] - mu) / dv
+        f_w = (n * mu * Q * R - self.torque) / J
+        f_v = -n * mu * Q / m_e
+        mu_w = -mu_s * R / speed
+        mu_v = mu_s * omega * R / speed**2 + mu_v_at_s
+        j_ww, j_wv = n * Q * R * mu_w / J, n * Q * R * mu_v / J
+        j_vw, j_vv = -n * Q * mu_w / m_e, -n * Q * mu_v / m_e
+        a11, a12, a21, a22 = 1.0 - dt * j_ww, -dt * j_wv, -dt * j_vw, 1.0 - dt * j_vv
+        det = a11 * a22 - a12 * a21
+        power = abs(mu * Q * s * speed)  # frictional power of one contact [W]
+        self.torque += dt * (command - self.torque) / sc.actuator_time_constant
+        cleaning = sc.effects.cleaning
+        supply = sc.patches.supply(self.distance)
+        if cleaning.enabled:
+            self.layer += dt * cleaning.layer_rate(
+                self.layer,
+                supply,
+                power,
+                band_area=self._band_area,
+                swept_area_rate=self._width * speed,
+            )
+            self.layer = min(max(self.layer, 0.0), 1.0)
+        else:
+            self.layer = supply
+        self.temperature += dt * sc.effects.thermal.temperature_rate(self.temperature, power)
+        self.distance += dt * speed
+        self.omega += dt * (a22 * f_w - a12 * f_v) / det
+        self.speed += dt * (a11 * f_v - a21 * f_w) / det
+
+
 def run_loop(
     scenario: LoopScenario,
     controller: str,
@@ -214,17 +303,9 @@ def run_loop(
     """Run ``scenario`` with the target source ``controller`` (one of :data:`CONTROLLERS`)."""
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; known: {', '.join(CONTROLLERS)}")
-    rig, effects = BUNDLED_RIG, scenario.effects
+    rig, effects, dt = BUNDLED_RIG, scenario.effects, time_step
     loop = loop or LoopParameters()
-    n, Q, J, R_d = rig.contacts_per_axle, rig.normal_load, rig.wheel_inertia, rig.wheel_radius
-    R = effects.creepage_offset.true_radius(R_d)
-    radius_error = R / R_d - 1.0
-    m_e, tau_a, dt = scenario.equivalent_mass, scenario.actuator_time_constant, time_step
-    braking = scenario.mode == BRAKING
-    contact = build_contact(scenario)
-    cleaning = effects.cleaning
-    width = 2.0 * rig.contact_semi_axis_b
-    band_area = width * 2.0 * np.pi * RollerDrive().radius
+    plant = LoopPlant(scenario)
     duration = max_duration or scenario.max_duration
     every = round(1.0 / (loop.sample_rate * dt))
     oracle_every = round(1.0 / (ORACLE_RATE * dt))
@@ -238,36 +319,29 @@ def run_loop(
     cursor = dict.fromkeys(CHANNELS, 0)
     pending: list[tuple[float, int, Sample]] = []
     axle = rig.axles[0]
-    estimator = (
-        AdhesionEstimator(rig, estimator_config or EstimatorConfig())
-        if controller == ESTIMATOR_GUIDED
-        else None
-    )
+    guided = controller == ESTIMATOR_GUIDED
+    estimator = AdhesionEstimator(rig, estimator_config or EstimatorConfig()) if guided else None
+    commissioning = dry_tuned_creepage(scenario)
     source: EstimateGuidedTarget | FixedTarget = (
-        EstimateGuidedTarget() if controller == ESTIMATOR_GUIDED else FixedTarget(0.0)
+        EstimateGuidedTarget(TargetParameters(fallback_creepage=commissioning))
+        if guided
+        else FixedTarget(commissioning)
     )
-    if controller == FIXED_CREEPAGE:
-        source = FixedTarget(dry_tuned_creepage(scenario))
-    creepage_loop = CreepageLoop(loop, mode=scenario.mode, declared_radius=R_d, wheel_inertia=J)
-
-    speed, x, torque, command, temp = scenario.initial_speed, 0.0, 0.0, 0.0, 0.0
-    omega = speed / R
-    layer = scenario.patches.supply(0.0)
-    previous = (0.0, omega, speed, torque)
-    oracle_target, estimate = 0.0, None
+    creepage_loop = CreepageLoop(
+        loop, mode=scenario.mode, declared_radius=rig.wheel_radius, wheel_inertia=rig.wheel_inertia
+    )
+    command, oracle_target, serial = 0.0, 0.0, 0
+    previous = (0.0, plant.omega, plant.speed, plant.torque)
+    estimate: AdhesionEstimate | None = None
     rows: list[tuple[float, ...]] = []
-    ds, dv, serial = 1e-7, 1e-4, 0
-    steps = round(duration / dt)
-    for k in range(steps + 1):
+    for k in range(round(duration / dt) + 1):
         t = k * dt
-        # sensors -> estimator, each reading at its receive time
-        if estimator is not None:
-            now_state = (t, omega, speed, torque)
+        if estimator is not None:  # sensors -> estimator, each reading at its receive time
+            now_state = (t, plant.omega, plant.speed, plant.torque)
             for channel in CHANNELS:
-                times, i = schedule[channel], cursor[channel]
+                times, i, spec = schedule[channel], cursor[channel], sensors.spec(channel)
                 while i < times.size and times[i] <= t:
                     value = _between(previous, now_state, times[i], channel)
-                    spec = sensors.spec(channel)
                     reading = float(spec.measure(np.array(value), rng_channels[channel]))
                     stamp = times[i] + effects.sensor_delay.delay_of(channel)
                     receive = stamp + float(spec.receive_latency(1, rng_channels[channel])[0])
@@ -282,73 +356,36 @@ def run_loop(
                         source.observe(out, t)
                         if isinstance(out, AdhesionEstimate):
                             estimate = out
-        previous = (t, omega, speed, torque)
-        s = (speed - omega * R) / speed
+            previous = now_state
         if controller == ORACLE and k % oracle_every == 0:
-            _, s_opt_true = contact.limit(speed, layer, temp)
-            signed = float(s_opt_true) if braking else -float(s_opt_true)
-            measured = (signed + radius_error) / (1.0 + radius_error)
-            oracle_target = min(measured if braking else -measured, 0.28)
+            oracle_target = min(plant.optimal_measured_creepage(), 0.28)
         if k % every == 0:
-            wheel_m = float(sensors.wheel_speed.measure(np.array(omega), rng_control))
-            speed_m = float(sensors.vehicle_speed.measure(np.array(speed), rng_control))
-            target = (
-                oracle_target if controller == ORACLE else source.target(t, 1.0 / loop.sample_rate)
-            )
+            wheel_m = float(sensors.wheel_speed.measure(np.array(plant.omega), rng_control))
+            speed_m = float(sensors.vehicle_speed.measure(np.array(plant.speed), rng_control))
+            target = oracle_target if controller == ORACLE else source.target(t, every * dt)
             command = creepage_loop.update(
                 wheel_speed=wheel_m, vehicle_speed=speed_m, target=target
             )
-            est = estimate if estimate is not None else None
             rows.append(
                 (
                     t,
-                    speed,
-                    x,
-                    s,
+                    plant.speed,
+                    plant.distance,
+                    plant.creepage,
                     creepage_loop.creepage_magnitude(wheel_m, speed_m),
                     target,
-                    layer,
-                    temp,
-                    torque,
-                    abs(est.adhesion_limit) if est else np.nan,
-                    abs(est.optimal_creepage) if est else np.nan,
+                    plant.layer,
+                    plant.temperature,
+                    plant.torque,
+                    abs(estimate.adhesion_limit) if estimate else np.nan,
+                    abs(estimate.optimal_creepage) if estimate else np.nan,
                 )
             )
-        done = speed <= scenario.end_speed if braking else speed >= scenario.end_speed
-        if done or k == steps:
+        if plant.finished:
             break
-        mus = contact.adhesion(
-            np.array([s, s + ds, s]), np.array([speed, speed, speed + dv]), layer, temp
-        )
-        mu = float(mus[0])
-        mu_s, mu_v_at_s = (mus[1] - mu) / ds, (mus[2] - mu) / dv
-        f_w = (n * mu * Q * R - torque) / J
-        f_v = -n * mu * Q / m_e
-        mu_w = -mu_s * R / speed
-        mu_v = mu_s * omega * R / speed**2 + mu_v_at_s
-        j_ww, j_wv = n * Q * R * mu_w / J, n * Q * R * mu_v / J
-        j_vw, j_vv = -n * Q * mu_w / m_e, -n * Q * mu_v / m_e
-        a11, a12, a21, a22 = 1.0 - dt * j_ww, -dt * j_wv, -dt * j_vw, 1.0 - dt * j_vv
-        det = a11 * a22 - a12 * a21
-        power = abs(mu * Q * s * speed)  # frictional power of one contact [W]
-        torque += dt * (command - torque) / tau_a
-        if cleaning.enabled:
-            layer += dt * cleaning.layer_rate(
-                layer,
-                scenario.patches.supply(x),
-                power,
-                band_area=band_area,
-                swept_area_rate=width * speed,
-            )
-            layer = min(max(layer, 0.0), 1.0)
-        else:
-            layer = scenario.patches.supply(x)
-        temp += dt * effects.thermal.temperature_rate(temp, power)
-        x += dt * speed
-        omega += dt * (a22 * f_w - a12 * f_v) / det
-        speed += dt * (a11 * f_v - a21 * f_w) / det
+        plant.step(command, dt)
 
-    trace = _trace(rows, contact)
+    trace = _trace(rows, plant.contact)
     counters = dict(estimator.counters) if estimator is not None else {}
     return LoopRun(scenario.name, controller, trace, loop_metrics(trace, scenario), counters)
 

@@ -1,0 +1,171 @@
+"""The ``wsp_rig`` ROS 2 node: the closed-loop rig of :mod:`wheel_rail_adhesion.sim.closed_loop`
+in real time, publishing the contract's topics and taking a torque command.
+
+    wsp_rig --ros-args -p scenario:=braking_200kmh -p wet:=true -p effects:=true
+
+Every ``1/sensor_rate`` of the node clock it integrates the plant
+(:class:`~wheel_rail_adhesion.sim.closed_loop.LoopPlant`) in steps of at most
+``time_step`` and publishes ``wheel_speed`` and ``brake_torque``
+(``sensor_msgs/JointState``, velocity [rad/s] / effort [N m] for the axle) and, every
+second period, ``vehicle_speed`` (``geometry_msgs/TwistStamped``, ``twist.linear.x`` [m/s]),
+stamped with the node clock, with the sensor noise and quantisation of
+:class:`~wheel_rail_adhesion.sim.sensors.SensorSuite` (the bag contract's), and the
+``sensor_delay`` effect as a later stamp. The demand arrives on ``brake_torque_command``
+(``sensor_msgs/JointState``, effort [N m] for the axle, positive retards). When the run
+reaches its end speed the node stops the plant and logs the distance run. A tick that
+comes late (a starved process) publishes every sample due since the last one, each stamped
+with its own time, as a buffering sensor delivers them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from typing import Any
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import TwistStamped
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+
+from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED
+from wheel_rail_adhesion.ros.conversion import joint_state_message, twist_message
+from wheel_rail_adhesion.sim.closed_loop import DEMO_SCENARIOS, LoopPlant, WetPatches
+from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG
+from wheel_rail_adhesion.sim.sensors import SensorSuite
+from wheel_rail_adhesion.sim.true_effects import RigEffects
+
+NODE_NAME = "wsp_rig"
+COMMAND_TOPIC = "brake_torque_command"
+"""Topic of the torque demand (``sensor_msgs/JointState`` effort [N m], positive retards)."""
+QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=50)
+"""Reliable keep-last 50: matches both the estimator's sensor-data and reliable inputs."""
+MAX_BACKLOG = 0.5
+"""Samples further behind the clock than this [s] are skipped, not published in a burst."""
+
+
+class RigNode(Node):
+    """The real-time rig (see module docstring)."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, **kwargs)
+        names = {s.name: s for s in DEMO_SCENARIOS}
+        name = self.declare_parameter("scenario", "braking_200kmh").value
+        wet = bool(self.declare_parameter("wet", True).value)
+        effects = bool(self.declare_parameter("effects", True).value)
+        self.time_step = float(self.declare_parameter("time_step", 0.002).value)
+        rate = float(self.declare_parameter("sensor_rate", 200.0).value)
+        if name not in names:
+            raise ValueError(f"unknown scenario {name!r}; known: {', '.join(names)}")
+        scenario = names[name]
+        if not wet:
+            scenario = dataclasses.replace(scenario, patches=WetPatches())
+        if not effects:
+            scenario = dataclasses.replace(scenario, effects=RigEffects())
+        self.scenario = scenario
+        self.plant = LoopPlant(scenario)
+        self.sensors = SensorSuite()
+        self.rng = np.random.default_rng(scenario.seed)
+        self.axle = BUNDLED_RIG.axles[0]
+        self.command = 0.0
+        self.ticks = 0
+        self.done = False
+        self._pubs = {
+            WHEEL_SPEED: self.create_publisher(JointState, WHEEL_SPEED, QOS),
+            BRAKE_TORQUE: self.create_publisher(JointState, BRAKE_TORQUE, QOS),
+            VEHICLE_SPEED: self.create_publisher(TwistStamped, VEHICLE_SPEED, QOS),
+        }
+        self._command_sub = self.create_subscription(
+            JointState, COMMAND_TOPIC, self._on_command, QOS
+        )
+        self.period = 1.0 / rate
+        self._last = self._next = self._now()
+        self._timer = self.create_timer(self.period, self._tick)
+        self.get_logger().info(f"rig {scenario.name} ({scenario.mode}), effects {effects}")
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_command(self, msg: JointState) -> None:
+        """Take the demand for the axle (effort [N m])."""
+        for axle, effort in zip(msg.name, msg.effort, strict=False):
+            if axle == self.axle and np.isfinite(effort):
+                self.command = float(effort)
+
+    def _tick(self) -> None:
+        """Publish every sample due since the last tick, integrating the plant to each."""
+        now = self._now()
+        if now - self._next > MAX_BACKLOG:  # starved for long: skip ahead, do not flood
+            self._next = now
+        while self._next <= now and rclpy.ok():
+            self._advance(self._next)
+            try:
+                self._publish(self._next)
+            except Exception:  # the context went away during shutdown
+                if rclpy.ok():
+                    raise
+                return
+            self._next += self.period
+
+    def _advance(self, time: float) -> None:
+        """Integrate the plant to ``time`` [s] (node clock) in steps of at most time_step."""
+        elapsed, self._last = max(time - self._last, 0.0), time
+        if self.done or elapsed == 0.0:
+            return
+        steps = max(1, int(np.ceil(elapsed / self.time_step)))
+        for _ in range(steps):
+            self.plant.step(self.command, elapsed / steps)
+        if self.plant.finished:
+            self.done = True
+            self.get_logger().info(
+                f"end speed reached after {self.plant.distance:.0f} m; plant stopped"
+            )
+
+    def _publish(self, time: float) -> None:
+        """The readings at ``time`` [s]: wheel speed and torque, vehicle speed every second
+        sample."""
+        plant, delay = self.plant, self.scenario.effects.sensor_delay
+        readings = {
+            WHEEL_SPEED: plant.omega,
+            BRAKE_TORQUE: plant.torque,
+            VEHICLE_SPEED: plant.speed,
+        }
+        self.ticks += 1
+        for channel, value in readings.items():
+            if channel == VEHICLE_SPEED and self.ticks % 2:
+                continue
+            spec = self.sensors.spec(channel)
+            reading = float(spec.measure(np.array(value), self.rng))
+            stamp = time + delay.delay_of(channel)
+            msg = (
+                twist_message(stamp, reading, frame_id=self.axle)
+                if channel == VEHICLE_SPEED
+                else joint_state_message(stamp, channel, {self.axle: reading}, frame_id=self.axle)
+            )
+            self._pubs[channel].publish(msg)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``wsp_rig``: init, spin until shutdown, clean up."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = RigNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as err:
+        print(f"{NODE_NAME}: error: {err}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
