@@ -57,6 +57,8 @@ setup(
         "console_scripts": [
             "wheel-rail-adhesion = wheel_rail_adhesion.cli.main:main",
             "adhesion_estimator = wheel_rail_adhesion.ros.node:main",
+            "slip_controller = wheel_rail_adhesion.ros.slip_controller:main",
+            "wsp_rig = wheel_rail_adhesion.ros.rig_node:main",
         ],
     },
 )
