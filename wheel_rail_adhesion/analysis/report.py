@@ -1,34 +1,46 @@
 """``wheel-rail-adhesion analyze``: run the analyser on a recording and write its report.
 
-Writes into the output folder: ``report.json`` (chosen effect, its parameters, errors
-before/after in-sample and held-out, every candidate's score), ``residuals.csv``,
-``model.yaml`` (a params file with the chosen effect that ``replay --params`` and the node
-accept), ``report.md`` and two plots: residuals against each candidate's driver before
-and after, and the adhesion–creepage curves.
+Writes into the output folder: ``report.json`` (the effects added in order, each with its
+parameters, held-out RMSE and BIC; ``effect``, the first of them, for older readers; all
+parameters; the stamping delays; the changes of surface; errors before/after in-sample and
+held-out; every candidate's score in each round; with a truth.csv the limit error of the
+online filter before and after), ``residuals.csv``, ``model.yaml`` (a params file with the
+effects and delays that ``replay --params`` and the node accept), ``report.md`` and two
+plots: residuals against each candidate's driver before and after, and the
+adhesion–creepage curves.
+
+The delays are relative: only the lags between channels are identifiable from these data,
+and the vehicle speed's is pinned at 0.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import multiprocessing
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from wheel_rail_adhesion.analysis.fit import (
-    Analysis,
-    CandidateScore,
-    Fit,
-    MeasuredSeries,
-    analyze_samples,
-)
+from wheel_rail_adhesion.analysis.fit import Analysis, CandidateScore, Fit, MeasuredSeries
+from wheel_rail_adhesion.analysis.selection import analyze_samples
 from wheel_rail_adhesion.bag.reader import open_recording
-from wheel_rail_adhesion.bag.truth import Truth, truth_beside
+from wheel_rail_adhesion.bag.truth import Truth, score_limits, truth_beside
 from wheel_rail_adhesion.config.loading import load_configuration
-from wheel_rail_adhesion.config.rig_sheet import params_file_text
+from wheel_rail_adhesion.config.rig_sheet import RigParameters, load_params_file, params_file_text
 from wheel_rail_adhesion.errors import UsageError
-from wheel_rail_adhesion.estimation.estimator import PRIOR_PREFIX
+from wheel_rail_adhesion.estimation.estimator import (
+    CHANNEL_DELAY_KEYS,
+    PRIOR_PREFIX,
+    AdhesionEstimate,
+    AdhesionEstimator,
+    EstimatorConfig,
+)
+from wheel_rail_adhesion.estimation.samples import Sample
+from wheel_rail_adhesion.output_paths import claim_outputs
 from wheel_rail_adhesion.physics.effects import EFFECTS
 
 MODEL_PRIOR_SPREAD = 0.3
@@ -36,20 +48,60 @@ MODEL_PRIOR_SPREAD = 0.3
 the online filter still follows changes of surface."""
 
 
+REPORT_FILES = (
+    "report.json",
+    "report.md",
+    "residuals.csv",
+    "model.yaml",
+    "residuals.png",
+    "curves.png",
+)
+"""The files analyze writes into its output directory."""
+
+
 def run_analysis(
     bag: Path, *, params: Path | None = None, law: str | None = None, out_dir: Path
 ) -> Analysis:
-    """Analyse recording ``bag`` and write the report files into ``out_dir``."""
+    """Analyse recording ``bag`` and write the report files into ``out_dir`` (replacing
+    only what this tool wrote there: :func:`~wheel_rail_adhesion.output_paths.claim_outputs`)."""
     recording = open_recording(bag)
     rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
+    claim_outputs(out_dir, REPORT_FILES, inputs=(bag, params))
     law = config.friction_law
     if law == "auto":
         raise UsageError("analyze fits one law; choose one with --law (e.g. polach_exponential)")
     samples = list(recording.samples())
-    analysis = analyze_samples(samples, rig, law=law, config=config)
     truth = truth_beside(bag)
-    write_report(analysis, out_dir, params=rig.to_params() | config.to_params(), truth=truth)
+    # the online filter's limit against truth, before and after: two full estimator runs,
+    # in worker processes beside the analysis (the 'before' run needs no analysis)
+    pool = ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) if truth else None
+    try:
+        before = pool.submit(limit_figures, samples, rig, config, truth) if pool else None
+        analysis = analyze_samples(samples, rig, law=law, config=config)
+        params = rig.to_params() | config.to_params()
+        write_report(analysis, out_dir, params=params, truth=truth)
+        if pool is not None and before is not None and truth is not None:
+            model = EstimatorConfig.from_params(load_params_file(Path(out_dir) / "model.yaml"))
+            after = pool.submit(limit_figures, samples, rig, model, truth)
+            report_path = Path(out_dir) / "report.json"
+            report = json.loads(report_path.read_text())
+            report["limit_before"], report["limit_after"] = before.result(), after.result()
+            report_path.write_text(json.dumps(report, indent=2) + "\n")
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
     return analysis
+
+
+def limit_figures(
+    samples: Sequence[Sample], rig: RigParameters, config: EstimatorConfig, truth: Truth
+) -> dict[str, float]:
+    """Median relative limit error [-] and +-2 sigma coverage [-] of the online filter
+    with ``config`` over the excited part of the recording (truth.csv)."""
+    estimator = AdhesionEstimator(rig, config)
+    out = [o for s in samples for o in estimator.add(s)] + estimator.flush()
+    scores = score_limits([o for o in out if isinstance(o, AdhesionEstimate)], truth)
+    return {"median_error": scores.median_error_excited, "coverage": scores.coverage_excited}
 
 
 def _score_dict(score: CandidateScore) -> dict[str, Any]:
@@ -62,7 +114,7 @@ def _score_dict(score: CandidateScore) -> dict[str, Any]:
 
 
 def _predictions(analysis: Analysis) -> tuple[MeasuredSeries, np.ndarray, np.ndarray]:
-    """Series of the chosen model (a sensor delay re-measures) and the before/after
+    """Series of the final model (a sensor delay re-measures) and the before/after
     predictions on it."""
     chosen = analysis.chosen
     series = chosen.series or analysis.base.series
@@ -78,12 +130,23 @@ def write_report(
     out_dir.mkdir(parents=True, exist_ok=True)
     series, before, after = _predictions(analysis)
     chosen = analysis.chosen
-    effect_parameters = dict(chosen.parameters)
-    if analysis.effect in EFFECTS:  # and the values it took from the recording
-        effect_parameters |= EFFECTS[analysis.effect].fixed_values(series.drivers())
+    effect_parameters = all_parameters(analysis, series)
     report: dict[str, Any] = {
         "effect": analysis.effect,
+        "effects": [
+            {
+                "name": step.effect,
+                "parameters": step.parameters,
+                "cv_rmse": step.cv_rmse,
+                "bic": step.bic,
+            }
+            for step in analysis.steps
+        ],
         "effect_parameters": effect_parameters,
+        "delays": dict(chosen.delays) or dict.fromkeys(CHANNEL_DELAY_KEYS.values(), 0.0),
+        "delays_note": "relative: only the lags between channels are identifiable; "
+        "vehicle_speed_delay is pinned at 0",
+        "surface_changes": list(analysis.surface_changes),
         "friction_law": analysis.law,
         "law_parameters_before": analysis.curve.as_dict(_fit(analysis.base).law_u),
         "law_parameters_after": analysis.curve.as_dict(_fit(chosen).law_u),
@@ -96,6 +159,9 @@ def write_report(
         "measurements": len(series),
         "candidates": {"none": _score_dict(analysis.base)}
         | {name: _score_dict(s) for name, s in analysis.candidates.items()},
+        "rounds": [
+            {name: _score_dict(s) for name, s in scores.items()} for scores in analysis.rounds
+        ],
     }
     if truth is not None:
         true_mu = truth.at(series.t, "mu")
@@ -106,6 +172,17 @@ def write_report(
     _write_model(out_dir / "model.yaml", params, analysis, effect_parameters)
     _write_markdown(out_dir / "report.md", report)
     _plot(out_dir, analysis, series, before, after)
+
+
+def all_parameters(analysis: Analysis, series: MeasuredSeries) -> dict[str, float]:
+    """Every parameter of the final model: the effects' fitted ones, the values they took
+    from the recording (speed_dependence's V_ref), the delays."""
+    chosen = analysis.chosen
+    assert chosen.fit is not None
+    values = dict(chosen.fit.effect_parameters)
+    for name in analysis.effects:
+        values |= EFFECTS[name].fixed_values(series.drivers())
+    return values | dict(chosen.delays)
 
 
 def _fit(score: CandidateScore) -> Fit:
@@ -123,20 +200,34 @@ def _write_residuals(
             writer.writerow([f"{row[0]:.6f}", *(f"{v:.6g}" for v in row[1:])])
 
 
-def _write_model(
-    path: Path, params: dict[str, Any], analysis: Analysis, effect_parameters: dict[str, float]
-) -> None:
-    values = dict(params) | {"friction_law": analysis.law, "effect": analysis.effect}
+def model_params(
+    analysis: Analysis, effect_parameters: dict[str, float], *, segment: int = 0
+) -> dict[str, Any]:
+    """The estimator keys of the analysed model: law, effects, their parameters, delays,
+    and the fitted curve of surface ``segment`` as the online filter's prior (k_S/k_A as
+    the fixed ratio, since the online filter ties them; the law parameters and k_A as
+    prior centres; a prior spread of MODEL_PRIOR_SPREAD)."""
+    values: dict[str, Any] = {
+        "friction_law": analysis.law,
+        "effect": analysis.effect,
+        "effects": list(analysis.effects) or ["none"],
+    }
+    values |= dict.fromkeys(CHANNEL_DELAY_KEYS.values(), 0.0)
     values |= {k: float(v) for k, v in effect_parameters.items()}
-    # the fitted curve as the online filter's prior: k_S/k_A as the fixed ratio (the
-    # online filter ties them), the law parameters and k_A as prior centres
-    law = analysis.curve.as_dict(_fit(analysis.chosen).law_u)
+    fit = _fit(analysis.chosen)
+    law = analysis.curve.as_dict((fit.segment_law_u or (fit.law_u,))[segment])
     values["slip_area_ratio"] = min(max(law["k_S"] / law["k_A"], 0.02), 1.0)
     values |= {f"{PRIOR_PREFIX}{k}": v for k, v in law.items() if k != "k_S"}
     values["prior_spread"] = MODEL_PRIOR_SPREAD
-    comment = (
-        f"written by wheel-rail-adhesion analyze: {analysis.law} with effect {analysis.effect}"
-    )
+    return values
+
+
+def _write_model(
+    path: Path, params: dict[str, Any], analysis: Analysis, effect_parameters: dict[str, float]
+) -> None:
+    values = dict(params) | model_params(analysis, effect_parameters)
+    effects = ", ".join(analysis.effects) or "none"
+    comment = f"written by wheel-rail-adhesion analyze: {analysis.law} with effects {effects}"
     path.write_text(params_file_text(values, comments=[comment]), encoding="utf-8")
 
 
@@ -144,7 +235,15 @@ def _write_markdown(path: Path, report: dict[str, Any]) -> None:
     lines = [
         "# Model analysis",
         "",
-        f"Friction law: `{report['friction_law']}`. Chosen effect: **{report['effect']}**.",
+        f"Friction law: `{report['friction_law']}`. Effects added, in order: "
+        f"**{', '.join(e['name'] for e in report['effects']) or 'none'}**.",
+        "",
+        f"Changes of surface at: {', '.join(f'{t:.3f}' for t in report['surface_changes'])}"
+        if report["surface_changes"]
+        else "No change of surface.",
+        "",
+        "Stamping delays (relative; vehicle speed pinned at 0): "
+        + ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in report["delays"].items()),
         "",
         "| model | held-out RMSE | in-sample RMSE | BIC |",
         "|---|---|---|---|",
@@ -193,7 +292,8 @@ def _plot(
     ax.plot(series.creepage, series.adhesion, ".", ms=2, color="0.6", label="measured")
     order = np.argsort(series.t)
     ax.plot(series.creepage[order], before[order], "-", lw=1, label="base model")
-    ax.plot(series.creepage[order], after[order], "-", lw=1, label=f"with {analysis.effect}")
+    label = "with " + (", ".join(analysis.effects) or "none")
+    ax.plot(series.creepage[order], after[order], "-", lw=1, label=label)
     ax.set_xscale("symlog", linthresh=1e-3)
     ax.set_xlabel("creepage s [-]")
     ax.set_ylabel("adhesion coefficient mu [-]")
@@ -204,8 +304,9 @@ def _plot(
 
 
 def summary_line(analysis: Analysis, out_dir: Path) -> str:
-    """One line for the terminal: the effect and the held-out error before and after."""
+    """One line for the terminal: the effects and the held-out error before and after."""
     return (
-        f"effect: {analysis.effect}  held-out RMSE {analysis.base.cv_rmse:.5f} -> "
+        f"effects: {', '.join(analysis.effects) or 'none'}  "
+        f"held-out RMSE {analysis.base.cv_rmse:.5f} -> "
         f"{analysis.chosen.cv_rmse:.5f}  (report: {Path(out_dir) / 'report.md'})"
     )

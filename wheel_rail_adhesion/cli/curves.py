@@ -27,9 +27,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write the curves of ``args.case`` into ``args.out``."""
+    """Write the curves of ``args.case`` into ``args.out`` (replacing only its own)."""
+    from wheel_rail_adhesion.output_paths import claim_outputs
     from wheel_rail_adhesion.physics.review_case import write_case_study
 
-    written = write_case_study(args.case, args.out)
+    written = write_case_study(args.case, claim_outputs(args.out, ("curves.csv", "curves.png")))
     print(f"wrote {written['csv']} and {written['png']}")
     return 0

@@ -34,12 +34,14 @@ from wheel_rail_adhesion.config.loading import load_configuration
 from wheel_rail_adhesion.config.rig_sheet import DEFAULT_NODE_NAME
 from wheel_rail_adhesion.errors import IncompleteReplayError, ReplayError
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
+from wheel_rail_adhesion.output_paths import claim_outputs
 from wheel_rail_adhesion.replay.writer import BAG_NAME, CSV_NAME, BackgroundWriter, WriterError
 from wheel_rail_adhesion.replay.writer import (
     CSV_COLUMNS as CSV_COLUMNS,  # the columns of estimates.csv
 )
 
 if TYPE_CHECKING:
+    from wheel_rail_adhesion.analysis.live import LiveAnalysis
     from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
     from wheel_rail_adhesion.estimation.outputs import AxleStatus
     from wheel_rail_adhesion.estimation.samples import Sample
@@ -162,8 +164,10 @@ def _run(
     outputs: _Outputs,
     *,
     progress: bool,
+    live: LiveAnalysis | None = None,
 ) -> None:
-    """The replay loop: every sample into the estimator, every output to the files."""
+    """The replay loop: every sample into the estimator, every output to the files; with
+    ``live`` the effects its worker finds are adopted as they come (never waited for)."""
     from tqdm import tqdm
 
     bar = tqdm(
@@ -178,7 +182,16 @@ def _run(
     next_report = samples[0].stamp + DIAGNOSTICS_PERIOD if samples else 0.0
     try:
         for sample in bar:
-            outputs.write(estimator.add(sample))
+            out = estimator.add(sample)
+            outputs.write(out)
+            if live is not None:
+                for adoption in live.observe(out):
+                    estimator.adopt(
+                        adoption.params,
+                        axle=adoption.axle,
+                        states=adoption.states,
+                        stamp=adoption.stamp,
+                    )
             if sample.stamp >= next_report:  # samples come in stamp order: the data clock
                 outputs.diagnostics(sample.stamp, estimator)
                 next_report = sample.stamp + DIAGNOSTICS_PERIOD
@@ -200,6 +213,7 @@ def replay(
     out_dir: Path,
     progress: bool = True,
     allow_partial: bool = False,
+    auto_effects: bool = False,
 ) -> ReplaySummary:
     """Replay the recording folder ``bag`` through the estimator into ``out_dir``.
 
@@ -208,10 +222,14 @@ def replay(
         params: ROS 2 params file with the rig (and estimator) keys; None: the recording's
             ``rig.yaml``.
         law: overrides ``friction_law``: a registry name or 'auto'; None keeps the file's.
-        out_dir: output directory, created if missing; earlier outputs are replaced.
+        out_dir: output directory, created if missing; earlier outputs of this tool are
+            replaced, nothing else (:func:`~wheel_rail_adhesion.output_paths.claim_outputs`).
         progress: show a progress bar on stderr (when it is a terminal).
         allow_partial: return the summary of a damaged recording's readable part instead
             of raising :class:`IncompleteReplayError` (after writing either way).
+        auto_effects: run the live analysis (:mod:`wheel_rail_adhesion.analysis.live`)
+            beside the estimator and adopt the effects it finds (counted as
+            'effects_adopted'; the summary's warnings name them).
 
     Raises:
         RecordingError: the recording cannot be read (not a rosbag2 folder, corrupt,
@@ -221,6 +239,8 @@ def replay(
         IncompleteReplayError: the recording is damaged; its readable part was replayed.
         ValueError: no rig sheet, or the params file is invalid (ParamsFileError, a bad
             key value).
+        OutputExistsError: an output would replace an input or a path this tool did not
+            write.
     """
     from wheel_rail_adhesion.bag.reader import IncompleteRecordingError, open_recording
     from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
@@ -229,6 +249,8 @@ def replay(
     if params is None and not (bag / "metadata.yaml").is_file():
         open_recording(bag)  # not a recording folder: the reader says what is wrong
     rig, config = load_configuration(bag, params, law)  # before reading: fail fast
+    names = (CSV_NAME, BAG_NAME, PLOT_NAME)
+    claim_outputs(out_dir, names, inputs=(bag, params), what="replay outputs")
     writer = BackgroundWriter()  # starts while the recording is read
     try:
         started = time.perf_counter()
@@ -242,12 +264,20 @@ def replay(
         estimator = AdhesionEstimator(rig, config)
         writer.open(out_dir)
         outputs = _Outputs(writer, rig.axles)
+        live = None
+        if auto_effects:
+            from wheel_rail_adhesion.analysis.live import LiveAnalysis
+
+            live = LiveAnalysis(rig, config)
         started = time.perf_counter()
         try:
-            _run(samples, estimator, outputs, progress=progress)
+            _run(samples, estimator, outputs, progress=progress, live=live)
         except KeyboardInterrupt:
             writer.close()
             raise ReplayError(f"interrupted; outputs so far kept in {out_dir}") from None
+        finally:
+            if live is not None:
+                live.close()
         writer.close()  # the files are complete: part of the run
         run_seconds = time.perf_counter() - started
     except WriterError as err:
@@ -264,6 +294,12 @@ def replay(
     plot_seconds = time.perf_counter() - started
 
     warnings = list(recording.warnings)
+    if live is not None:
+        adopted = {a: e for a, e in live.adopted.items() if e}
+        warnings.append(
+            f"auto effects: {live.analyses} analyses, {live.failures} failed; adopted "
+            + (", ".join(f"{a}: {', '.join(e)}" for a, e in adopted.items()) or "none")
+        )
     if recording.skipped:
         detail = ", ".join(f"{n} x {why}" for why, n in sorted(recording.skipped.items()))
         warnings.append(f"skipped {recording.skipped_total} unusable message(s): {detail}")

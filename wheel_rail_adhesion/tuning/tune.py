@@ -45,6 +45,7 @@ from pathlib import Path
 from typing import Any
 
 from wheel_rail_adhesion.contract import METADATA_FILE_NAME
+from wheel_rail_adhesion.output_paths import claim_outputs
 from wheel_rail_adhesion.tuning.report import (
     build_report,
     carried_keys,
@@ -129,8 +130,11 @@ def tune(
     if len(set(names)) != len(names):
         raise TuneError("a recording is given twice (tune on some, hold out the others)")
     space = search_space(training[0].base, keys)
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = claim_outputs(  # replaces only its own outputs; the cache resumes a run
+        out_dir,
+        (CACHE_NAME, TUNED_NAME, REPORT_JSON, REPORT_MD),
+        inputs=(params, *(b.path for b in training + held)),
+    )
     address = scheduler_address(scheduler)
     runner = DaskRunner(address) if address else LocalRunner(workers or os.cpu_count() or 1)
     cache = EvaluationCache(out_dir / CACHE_NAME)
