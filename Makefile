@@ -2,7 +2,8 @@
 #
 #   make demo    create .venv/ if needed, install runtime deps + packages, run the demo
 #   make test    create .venv/ if needed, install dev deps + packages, ruff, then pytest
-#   make bench   run every benchmarks/bench_*.py with the venv python
+#   make bench   run every benchmarks/bench_*.py with the venv python (fails on any miss)
+#   make bench-check  the quick, drift-proof subset of the benchmarks (CI runs it)
 #   make lint    ruff check (and show what ruff format would change)
 #   make clean   remove build and test artefacts and out/ (make distclean also .venv/)
 #
@@ -56,10 +57,10 @@ ROS_DOMAIN_ID := $(shell echo $$(( RANDOM % 100 + 1 )))
 endif
 export ROS_DOMAIN_ID
 
-.PHONY: help venv install install-dev demo test bench lint clean distclean
+.PHONY: help venv install install-dev demo test bench bench-check lint clean distclean
 
 help:
-	@sed -n '3,8s/^# //p' Makefile
+	@sed -n '3,9s/^# //p' Makefile
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -114,6 +115,19 @@ bench: $(DEV_STAMP)
 	done; \
 	if [ $${#failed[@]} -ne 0 ]; then echo "make bench: failed: $${failed[*]}" >&2; exit 1; fi; \
 	echo "make bench: $${#benches[@]} benchmark(s) passed"
+
+# What CI runs after the tests: side-by-side ratios and delivery, which the VM's drift and
+# a busy machine cannot flip (the absolute targets are make bench's).
+BENCH_CHECKS := "bench_messages.py --rounds 15" "bench_estimator.py --check" \
+  "bench_node.py --parts node --seconds 6 --check"
+bench-check: $(DEV_STAMP)
+	@passed=0; failed=0; \
+	for check in $(BENCH_CHECKS); do \
+	  echo "== benchmarks/$$check"; \
+	  if $(PY) benchmarks/$$check; then passed=$$((passed + 1)); else failed=$$((failed + 1)); fi; \
+	done; \
+	echo "bench-check: $$passed passed, $$failed failed"; \
+	[ $$failed -eq 0 ]
 
 lint: $(DEV_STAMP)
 	$(RUFF) check $(LINT_PATHS)
