@@ -34,7 +34,14 @@ PROG = "wheel-rail-adhesion"
 EXIT_USAGE = 2
 """Exit status of user errors (as argparse's)."""
 
-COMMANDS: tuple[str, ...] = ("curves", "replay", "simulate", "analyze", "tune")
+COMMANDS: tuple[str, ...] = (
+    "curves",
+    "replay",
+    "simulate",
+    "analyze",
+    "tune",
+    "wsp-demo",
+)
 """Every command: ``wheel_rail_adhesion.cli.<name>`` implements ``<name>``."""
 
 
@@ -51,8 +58,9 @@ def _fail(message: str) -> NoReturn:
 
 
 def command_module(name: str) -> ModuleType:
-    """The module implementing command ``name`` (one of :data:`COMMANDS`)."""
-    return importlib.import_module(f"wheel_rail_adhesion.cli.{name}")
+    """The module implementing command ``name`` (one of :data:`COMMANDS`; a dash in the
+    name is an underscore in the module's)."""
+    return importlib.import_module(f"wheel_rail_adhesion.cli.{name.replace('-', '_')}")
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
