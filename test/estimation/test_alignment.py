@@ -181,3 +181,32 @@ def test_flush_releases_pending_samples() -> None:
     al = InputAligner(["a1"])
     feed(al, [speed(0.0, 30.0), torque(0.0, 1.0), wheel(0.01)])
     assert [a.stamp for a in al.flush()] == [0.01]
+
+
+def test_a_dead_wheel_speed_sensor_holds_no_memory_for_an_hour() -> None:
+    """One axle's wheel speed dead while the other channels run on for an hour of data time
+    (at 5 Hz: the bound is per second of data, not per sample): the histories are trimmed
+    by the data clock of the live channels, memory growth <= 1 MB per hour (tracemalloc)."""
+    import tracemalloc
+
+    al = InputAligner(["a1", "a2"])
+    rate = 5.0
+
+    def run(start: int, stop: int) -> None:
+        for k in range(start, stop):
+            t = k / rate
+            al.add(speed(t + 0.001, 33.0))
+            al.add(torque(t + 0.002, 100.0, "a1"))
+            al.add(torque(t + 0.003, 100.0, "a2"))
+            al.add(wheel(t + 0.004, 70.0, "a1"))  # a2's wheel speed never comes
+
+    run(0, int(600 * rate))  # ten minutes to settle
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        run(int(600 * rate), int(3600 * rate))
+        growth = tracemalloc.get_traced_memory()[0] - before
+    finally:
+        tracemalloc.stop()
+    assert growth <= 1_000_000, f"{growth / 1e6:.2f} MB in 50 min of data"
+    assert len(al._vehicle.stamps) < 100 and len(al._torque["a2"].stamps) < 100
