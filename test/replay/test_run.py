@@ -18,6 +18,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
+from wheel_rail_adhesion_msgs.msg import AdhesionEstimate as AdhesionEstimateMsg
 
 from wheel_rail_adhesion.bag.diagnostics import level_name
 from wheel_rail_adhesion.bag.messages import estimates_from_message
@@ -41,7 +42,7 @@ REPO = Path(__file__).resolve().parents[2]
 RECORDING = "rig_dry_120kmh"
 OUTPUT_TOPICS = {
     "/adhesion_limit": "geometry_msgs/msg/Vector3Stamped",
-    "/adhesion_estimate": "diagnostic_msgs/msg/DiagnosticArray",
+    "/adhesion_estimate": "wheel_rail_adhesion_msgs/msg/AdhesionEstimate",
     "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
 }
 
@@ -139,7 +140,7 @@ def test_output_bag_holds_the_nodes_topics(
         expected[-1].adhesion_limit,
         expected[-1].adhesion_limit_std,
     )
-    full = deserialize_message(messages["/adhesion_estimate"][10], DiagnosticArray)
+    full = deserialize_message(messages["/adhesion_estimate"][10], AdhesionEstimateMsg)
     assert estimates_from_message(full) == [expected[10]]
     report = deserialize_message(messages["/diagnostics"][-1], DiagnosticArray)
     assert [s.hardware_id for s in report.status] == ["wheelset_1"]

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 from conftest import clean_run
+from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader
 
 from wheel_rail_adhesion.bag import messages as ros_messages
@@ -57,6 +58,29 @@ def test_files_hold_a_row_and_two_messages_per_estimate(tmp_path: Path) -> None:
     assert limits[7] == ros_messages.serialize(ros_messages.limit_message(ESTIMATES[7]))
     assert len(limits) == len(ESTIMATES)
     assert sum(topic == "/diagnostics" for topic, _, _ in content) == 1
+
+
+def test_the_bag_alone_defines_the_typed_estimates(tmp_path: Path) -> None:
+    """Any MCAP tool reads the fields: AnyReader without a typestore of its own decodes
+    /adhesion_estimate from the definitions stored in the bag."""
+    write_in_process(tmp_path)
+    with AnyReader([tmp_path / BAG_NAME]) as reader:
+        types = {c.topic: c.msgtype for c in reader.connections}
+        assert types == {
+            "/adhesion_limit": "geometry_msgs/msg/Vector3Stamped",
+            "/adhesion_estimate": "wheel_rail_adhesion_msgs/msg/AdhesionEstimate",
+            "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+        }
+        estimate_connection = next(c for c in reader.connections if c.topic == "/adhesion_estimate")
+        assert "float64 adhesion_limit_std" in estimate_connection.msgdef.data
+        typed = [
+            reader.deserialize(raw, c.msgtype)
+            for c, _, raw in reader.messages(connections=[estimate_connection])
+        ]
+    assert len(typed) == len(ESTIMATES)
+    assert typed[5].adhesion_limit == ESTIMATES[5].adhesion_limit
+    assert typed[5].status == ros_messages.ESTIMATE_STATUS[ESTIMATES[5].status]
+    assert [ros_messages.estimates_from_message(m)[0] for m in typed] == ESTIMATES
 
 
 def test_background_writer_writes_the_same_files(tmp_path: Path) -> None:

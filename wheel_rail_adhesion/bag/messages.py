@@ -14,8 +14,13 @@ conversion is :mod:`wheel_rail_adhesion.ros.conversion`).
 - ``adhesion_limit`` (``geometry_msgs/Vector3Stamped``), what a controller consumes in one
   line, ``mu_max = msg.vector.x``: x = adhesion limit mu_max [-], y = its standard deviation
   [-], z = the optimal creepage s_opt [-]; ``header.frame_id`` names the axle.
-- ``adhesion_estimate`` (``diagnostic_msgs/DiagnosticArray``): every field of the estimate
-  as key/value pairs, one status per estimate.
+- ``adhesion_estimate`` (``wheel_rail_adhesion_msgs/AdhesionEstimate``, the interface
+  package in ``interfaces/``): every field of the estimate, typed, one message per estimate.
+  Its definition is read from the package's ``AdhesionEstimate.msg`` and registered in the
+  rosbags typestore (:func:`interface_definition`), so the replay needs only the text, not
+  the built package, and its bag stores the definition for any MCAP tool.
+  :func:`estimates_from_message` also reads the ``DiagnosticArray`` of key/value pairs that
+  older versions published there (bags recorded before).
 - ``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``): one status per axle saying exactly
   what is wrong (:mod:`wheel_rail_adhesion.bag.diagnostics`).
 """
@@ -23,14 +28,27 @@ conversion is :mod:`wheel_rail_adhesion.ros.conversion`).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import os
+import sys
+from collections.abc import Callable, Mapping
 from dataclasses import MISSING, fields
+from pathlib import Path
 from typing import Any
+
+import numpy as np
+from rosbags.interfaces import Nodetype
+from rosbags.typesys import get_types_from_msg
+from rosbags.typesys.store import Typestore
 
 from wheel_rail_adhesion.bag.writer import ros2_typestore
 from wheel_rail_adhesion.errors import MessageError
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
-from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED
+from wheel_rail_adhesion.estimation.samples import (
+    BRAKE_TORQUE,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+    stamp_to_seconds,
+)
 
 LIMIT_TOPIC = "adhesion_limit"
 """Topic of the :func:`limit_message` outputs (relative: remappable, namespaced)."""
@@ -41,18 +59,55 @@ DIAGNOSTICS_TOPIC = "/diagnostics"
 INPUT_TOPICS: Mapping[str, str] = {c: c for c in (WHEEL_SPEED, VEHICLE_SPEED, BRAKE_TORQUE)}
 """Input topic of each channel: relative names equal to the channel, so they are remappable."""
 
+MSGS_PACKAGE = "wheel_rail_adhesion_msgs"
+"""The interface package (``interfaces/wheel_rail_adhesion_msgs``)."""
 LIMIT_TYPE = "geometry_msgs/msg/Vector3Stamped"
+ESTIMATE_TYPE = f"{MSGS_PACKAGE}/msg/AdhesionEstimate"
 DIAGNOSTIC_ARRAY_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
 OUTPUT_TYPES: Mapping[str, str] = {
     LIMIT_TOPIC: LIMIT_TYPE,
-    ESTIMATE_TOPIC: DIAGNOSTIC_ARRAY_TYPE,
+    ESTIMATE_TOPIC: ESTIMATE_TYPE,
     DIAGNOSTICS_TOPIC: DIAGNOSTIC_ARRAY_TYPE,
 }
 """Message type (rosbag2 spelling) of each output topic."""
 
 _NANO = 1_000_000_000
 
-_STORE = ros2_typestore()
+
+def interface_definition(name: str) -> Path:
+    """The ``.msg`` file of message ``name`` of the interface package.
+
+    Looked for beside this package's source (``interfaces/`` of the checkout: the text this
+    code was written against), then in the ``share/`` of every ament prefix
+    (``AMENT_PREFIX_PATH``, set by a workspace's ``setup.bash``) and of this Python's prefix
+    (the venv, where ``make`` installs the package). FileNotFoundError when none has it.
+    """
+    relative = Path(MSGS_PACKAGE, "msg", f"{name}.msg")
+    prefixes = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    candidates = [
+        Path(__file__).resolve().parents[2] / "interfaces" / relative,
+        *(Path(prefix, "share") / relative for prefix in [*prefixes, sys.prefix]),
+    ]
+    for path in candidates:
+        if path.is_file():
+            return path
+    raise FileNotFoundError(
+        f"no {relative} in the source tree or any ament prefix "
+        f"({', '.join(str(c) for c in candidates)}): build {MSGS_PACKAGE} (make, or colcon build)"
+    )
+
+
+def output_typestore() -> Typestore:
+    """The ROS 2 Jazzy typestore with the interface package's messages registered: the types
+    of every output message, and what a bag writer stores as their definitions."""
+    store = ros2_typestore()
+    if ESTIMATE_TYPE not in store.fielddefs:
+        text = interface_definition(ESTIMATE_TYPE.rsplit("/", 1)[1]).read_text(encoding="utf-8")
+        store.register(get_types_from_msg(text, ESTIMATE_TYPE))
+    return store
+
+
+_STORE = output_typestore()
 _TYPES = _STORE.types
 _Time = _TYPES["builtin_interfaces/msg/Time"]
 _Header = _TYPES["std_msgs/msg/Header"]
@@ -62,6 +117,8 @@ Vector3Stamped = _TYPES[LIMIT_TYPE]
 DiagnosticArray = _TYPES[DIAGNOSTIC_ARRAY_TYPE]
 DiagnosticStatus = _TYPES["diagnostic_msgs/msg/DiagnosticStatus"]
 KeyValue = _TYPES["diagnostic_msgs/msg/KeyValue"]
+AdhesionEstimateMessage = _TYPES[ESTIMATE_TYPE]
+"""The typed estimate (``wheel_rail_adhesion_msgs/msg/AdhesionEstimate``)."""
 
 
 # --- time ------------------------------------------------------------------------------
@@ -115,25 +172,65 @@ def limit_message(estimate: AdhesionEstimate) -> Vector3Stamped:
 
 
 _ESTIMATE_FIELDS = tuple(fields(AdhesionEstimate))
-_ESTIMATE_STATUS_LEVEL = {"ok": DiagnosticStatus.OK}
+_CONSTANTS, _MESSAGE_FIELDS = _STORE.fielddefs[ESTIMATE_TYPE]
+ESTIMATE_STATUS: Mapping[str, int] = {
+    name.removeprefix("STATUS_").lower(): int(value)
+    for name, _, value in _CONSTANTS
+    if name.startswith("STATUS_")
+}
+"""Estimate status (``AdhesionEstimate.status`` text) -> the message's ``STATUS_*`` constant."""
+_STATUS_NAME = {value: name for name, value in ESTIMATE_STATUS.items()}
 
 
-def estimate_message(estimate: AdhesionEstimate) -> DiagnosticArray:
-    """The full estimate in one :data:`DiagnosticArray`: one DiagnosticStatus with
-    ``name`` = axle, ``hardware_id`` = friction law, ``message`` = estimate status and a
-    KeyValue for every field of :class:`AdhesionEstimate` (floats written with ``repr``, so
-    they read back exactly). The level is OK for status 'ok', WARN otherwise."""
-    values = [
-        KeyValue(key=f.name, value=_format(getattr(estimate, f.name))) for f in _ESTIMATE_FIELDS
-    ]
-    status = DiagnosticStatus(
-        level=_ESTIMATE_STATUS_LEVEL.get(estimate.status, DiagnosticStatus.WARN),
-        name=estimate.axle,
-        message=estimate.status,
-        hardware_id=estimate.friction_law,
-        values=values,
+_SCALARS: Mapping[str, Callable[[Any], Any]] = {"string": str, "bool": bool, "uint8": int}
+
+
+def _conversion(kind: Any) -> Callable[[Any], Any]:
+    """How an estimate field's value becomes the message field of typestore kind ``kind``:
+    scalars typed (floats for every float type), string sequences as lists, number
+    sequences as numpy arrays (what the CDR serialiser takes)."""
+    node, detail = kind
+    if node == Nodetype.BASE:
+        return _SCALARS.get(detail[0], float)
+    element = detail[0][1][0]
+    if element == "string":
+        return lambda values: [str(v) for v in values]
+    return lambda values: np.asarray(values, dtype=np.dtype(element))
+
+
+_CONVERSIONS = {name: _conversion(kind) for name, kind in _MESSAGE_FIELDS if name != "header"}
+"""Message fields filled from the estimate field of the same name (all but the header)."""
+_DEFAULTS = {
+    name: _CONVERSIONS[name](
+        () if kind[0] != Nodetype.BASE else "" if kind[1][0] == "string" else 0
     )
-    return DiagnosticArray(header=output_header(estimate.stamp), status=[status])
+    for name, kind in _MESSAGE_FIELDS
+    if name != "header"
+}
+"""Values of the message fields an estimate does not have: 0, false, "", empty."""
+
+
+def estimate_message(estimate: AdhesionEstimate) -> Any:
+    """The full estimate as one typed :data:`AdhesionEstimateMessage`: ``header.stamp`` = the
+    estimate's stamp on the sensor clock, ``header.frame_id`` = the axle, ``status`` the
+    STATUS_* constant of the estimate's status, every other field of
+    :class:`AdhesionEstimate` in the message field of the same name; message fields the
+    estimate does not have stay at their defaults (0, false, empty). ValueError for a status
+    without a constant."""
+    try:
+        status = ESTIMATE_STATUS[estimate.status]
+    except KeyError:
+        raise ValueError(
+            f"estimate status {estimate.status!r} has no {ESTIMATE_TYPE} STATUS_ constant"
+        ) from None
+    values = {
+        name: convert(getattr(estimate, name)) if hasattr(estimate, name) else _DEFAULTS[name]
+        for name, convert in _CONVERSIONS.items()
+        if name != "status"
+    }
+    return AdhesionEstimateMessage(
+        header=output_header(estimate.stamp, estimate.axle), status=status, **values
+    )
 
 
 def output_messages(estimate: AdhesionEstimate) -> tuple[tuple[str, bytes], ...]:
@@ -146,32 +243,53 @@ def output_messages(estimate: AdhesionEstimate) -> tuple[tuple[str, bytes], ...]
 
 
 def estimates_from_message(msg: Any) -> list[AdhesionEstimate]:
-    """The estimates of an ``adhesion_estimate`` message — :func:`estimate_message`'s, or
-    the rclpy message a subscriber receives (same fields); MessageError when a field is
-    missing."""
-    out = []
-    for status in msg.status:
-        values = {kv.key: kv.value for kv in status.values}
-        try:
-            kwargs = {
-                f.name: _parse(f.type, values[f.name])
-                for f in _ESTIMATE_FIELDS
-                if f.name in values or f.default is MISSING  # newer fields may be absent
-            }
-        except KeyError as err:
-            raise MessageError(f"adhesion_estimate status {status.name!r}: no {err}") from None
-        except ValueError as err:
-            raise MessageError(f"adhesion_estimate status {status.name!r}: {err}") from None
-        out.append(AdhesionEstimate(**kwargs))
-    return out
+    """The estimates of an ``adhesion_estimate`` message: a typed AdhesionEstimate (this
+    module's, or the rclpy message a subscriber receives) gives one; the DiagnosticArray
+    of key/value pairs older versions published (one status per estimate) gives one per
+    status. MessageError for an unknown status or a missing or garbled field."""
+    if hasattr(msg, "axle"):
+        return [_estimate_from_typed(msg)]
+    return [_estimate_from_key_values(status) for status in msg.status]
 
 
-def _format(value: object) -> str:
-    return repr(value) if isinstance(value, float) else str(value)
+def _estimate_from_typed(msg: Any) -> AdhesionEstimate:
+    """An estimate from a typed message: the stamp to the nanosecond it carries, sequences as
+    tuples."""
+    try:
+        status = _STATUS_NAME[int(msg.status)]
+    except KeyError:
+        raise MessageError(f"adhesion_estimate {msg.axle!r}: unknown status {msg.status}") from None
+    kwargs: dict[str, Any] = {}
+    for f in _ESTIMATE_FIELDS:
+        if f.name == "stamp":
+            kwargs["stamp"] = stamp_to_seconds(msg.header.stamp)
+        elif f.name == "status":
+            kwargs["status"] = status
+        else:
+            value = getattr(msg, f.name)
+            kwargs[f.name] = value if isinstance(value, str | bool | int | float) else tuple(value)
+    return AdhesionEstimate(**kwargs)
+
+
+def _estimate_from_key_values(status: Any) -> AdhesionEstimate:
+    """An estimate from one DiagnosticStatus of the key/value form (bags recorded before the
+    typed message): a KeyValue per field, floats written with ``repr``."""
+    values = {kv.key: kv.value for kv in status.values}
+    try:
+        kwargs = {
+            f.name: _parse(f.type, values[f.name])
+            for f in _ESTIMATE_FIELDS
+            if f.name in values or f.default is MISSING  # newer fields may be absent
+        }
+    except KeyError as err:
+        raise MessageError(f"adhesion_estimate status {status.name!r}: no {err}") from None
+    except ValueError as err:
+        raise MessageError(f"adhesion_estimate status {status.name!r}: {err}") from None
+    return AdhesionEstimate(**kwargs)
 
 
 def _parse(kind: str, text: str) -> object:
-    """A field's value from its KeyValue text (the inverse of :func:`_format`)."""
+    """A field's value from its KeyValue text (``repr`` of floats, ``str`` of the rest)."""
     if kind == "float":
         return float(text)
     if kind == "bool":

@@ -107,14 +107,15 @@ class _OutputBag:
     def __init__(self, path: Path) -> None:
         from rosbags.rosbag2 import StoragePlugin, Writer
 
-        from wheel_rail_adhesion.bag.messages import OUTPUT_TYPES
-        from wheel_rail_adhesion.bag.writer import ros2_typestore
+        from wheel_rail_adhesion.bag.messages import OUTPUT_TYPES, output_typestore
 
         if path.exists():  # rosbags never overwrites; a replay replaces its own output
             shutil.rmtree(path)
         self._writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
-        store = ros2_typestore()
+        # Each connection stores its type's definition (the typestore's, for the typed
+        # estimate the interface package's .msg): AnyReader and MCAP tools need nothing else.
+        store = output_typestore()
         self._connections = {
             topic: self._writer.add_connection(_absolute(topic), msgtype, typestore=store)
             for topic, msgtype in OUTPUT_TYPES.items()

@@ -11,8 +11,10 @@ Inputs (relative names, remappable): ``wheel_speed`` and ``brake_torque``
 (``sensor_msgs/JointState``), ``vehicle_speed`` (``geometry_msgs/TwistStamped``), with
 sensor-data QoS, or reliable keep-last 1000 when ``reliable_inputs`` is true (tests, bag
 playback). Outputs (reliable, keep-last ``startup.OUTPUT_BUFFER`` seconds of estimates): every
-estimate at once on ``adhesion_limit`` (``Vector3Stamped``, ``mu_max = msg.vector.x``) and
-``adhesion_estimate`` (``DiagnosticArray``), stamped with the input (sensor) time;
+estimate at once on ``adhesion_limit`` (``Vector3Stamped``, ``mu_max = msg.vector.x``, for
+consumers without the interface package) and ``adhesion_estimate``
+(``wheel_rail_adhesion_msgs/AdhesionEstimate``, every field typed), stamped with the input
+(sensor) time;
 ``/diagnostics`` per axle every ``diagnostics_period``, and at once when a level changes (a
 silent or stale input, a refused sample, an axle's status). Each is published as the bytes
 :func:`~wheel_rail_adhesion.bag.messages.serialize` makes — the bytes the replay writes
@@ -53,6 +55,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
+from wheel_rail_adhesion_msgs.msg import AdhesionEstimate as AdhesionEstimateMsg
 
 from wheel_rail_adhesion.bag.diagnostics import NODE_ERRORS, REJECTION_REASONS, DiagnosticsReporter
 from wheel_rail_adhesion.bag.messages import (
@@ -177,7 +180,7 @@ class AdhesionEstimatorNode(Node):
         output_qos = output_qos_for(len(rig.axles), config.publish_rate)
         self._output_pubs = {
             LIMIT_TOPIC: self.create_publisher(Vector3Stamped, LIMIT_TOPIC, output_qos),
-            ESTIMATE_TOPIC: self.create_publisher(DiagnosticArray, ESTIMATE_TOPIC, output_qos),
+            ESTIMATE_TOPIC: self.create_publisher(AdhesionEstimateMsg, ESTIMATE_TOPIC, output_qos),
         }
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self._inputs = [

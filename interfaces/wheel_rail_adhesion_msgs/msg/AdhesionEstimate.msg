@@ -11,7 +11,8 @@ uint8 STATUS_OK = 0
 uint8 STATUS_NOT_EXCITED = 1
 # adhesion_limit_std above 10 % of adhesion_limit.
 uint8 STATUS_LOW_CONFIDENCE = 2
-# the measurements do not fit any friction law of the bank (model mismatch).
+# the data contradict the model (the innovations fail the NIS test, or the rails transmitted
+# more than the model's limit): adhesion_limit_std is widened.
 uint8 STATUS_MODEL_MISMATCH = 3
 
 # header.stamp: sensor time of the measurement the estimate was made from (the input
@@ -43,7 +44,11 @@ uint8 status                 # one of the STATUS_* constants above
 bool surface_change
 
 # effects and calibrations in use
-float64 creepage_offset      # creepage offset subtracted from the measured creepage [-] (radius calibration; 0: none)
-string[] effects             # names of the effects modelled (wheel_rail_adhesion.physics.effects), empty: plain model
-string[] calibration_names   # calibrated parameters in use, by their parameter name
-float64[] calibration_values # their values, in the SI unit of each parameter (same order)
+# creepage_offset: free-rolling creepage of the wheel on the declared radius [-], e/(1+e) for
+# a rolling-radius error e = R_true/R - 1 learnt online (0 until learnt). creepage and
+# optimal_creepage are on the declared radius (as a controller measures them), adhesion and
+# adhesion_limit on the calibrated one.
+float64 creepage_offset
+string[] effects             # effects modelled (names of wheel_rail_adhesion.physics.effects); empty: plain model
+string[] calibration_names   # further calibrated parameters in use, by parameter name
+float64[] calibration_values # their values, each in its parameter's SI unit (same order as the names)
