@@ -125,6 +125,15 @@ _EXTRA_PARAMETERS = (
     ),
 )
 """Parameters of the node itself (read-only), declared like the config keys."""
+RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
+"""Parameters rclpy declares on every node (besides ``qos_overrides.*``)."""
+_RUNTIME_KEYS = {k.name: k for k in ESTIMATOR_KEYS if k.runtime}
+"""The keys that may be set while the node runs."""
+
+
+def _tuning_values(parameters: list[Parameter]) -> dict[str, Any]:
+    """The runtime tuning keys among ``parameters``, name to value."""
+    return {p.name: p.value for p in parameters if p.name in _RUNTIME_KEYS}
 
 _TYPE_OF = {
     bool: Parameter.Type.BOOL,
@@ -159,7 +168,11 @@ class AdhesionEstimatorNode(Node):
     """ROS 2 door onto the estimator (see module docstring)."""
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__(NODE_NAME, **kwargs)
+        # the given parameters (params files, -p, parameter_overrides) are declared as
+        # given, read back through the public API, then re-declared with their descriptors
+        super().__init__(
+            NODE_NAME, **(kwargs | {"automatically_declare_parameters_from_overrides": True})
+        )
         rig, config = self._declare_parameters()
         self.estimator = AdhesionEstimator(rig, config)
         self.reporter = DiagnosticsReporter(self.get_name(), rig.axles)
@@ -219,7 +232,8 @@ class AdhesionEstimatorNode(Node):
             ),
             post_callback=self._on_time_jump,
         )
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
         self.get_logger().info(
             f"estimating axles {', '.join(rig.axles)} with {config.friction_law}; inputs "
             f"{'reliable' if inputs_qos is RELIABLE_INPUT_QOS else 'sensor-data'} QoS"
@@ -227,17 +241,32 @@ class AdhesionEstimatorNode(Node):
 
     # -- parameters ---------------------------------------------------------------------
     def _declare_parameters(self) -> tuple[RigParameters, EstimatorConfig]:
-        """Declare every key; build the rig and the configuration from their values."""
+        """Declare every key; build the rig and the configuration from their values.
+
+        The values given to the node were declared as given (the constructor's
+        ``automatically_declare_parameters_from_overrides``); they are type-checked against
+        the key table, undeclared and declared again with the key's descriptor (unit, range,
+        read-only), the given value taking the place of the default.
+        """
+        given = self._given_parameters()
         problems = override_type_problems(
-            getattr(self, "_parameter_overrides", {}),  # rclpy has no public API
-            (*RIG_KEY_DESCRIPTIONS, *ESTIMATOR_KEYS, *_EXTRA_PARAMETERS),
+            given, (*RIG_KEY_DESCRIPTIONS, *ESTIMATOR_KEYS, *_EXTRA_PARAMETERS)
         )
         if problems:
             raise NodeConfigurationError("; ".join(problems))
+        for name in given:
+            self.undeclare_parameter(name)
         for key in RIG_KEY_DESCRIPTIONS:  # required: typed but without a default
-            self.declare_parameter(key.name, *descriptor_of(key))
+            kind, descriptor = descriptor_of(key)
+            if key.name in given:
+                self.declare_parameter(
+                    key.name, given[key.name].value, descriptor, ignore_override=True
+                )
+            else:
+                self.declare_parameter(key.name, kind, descriptor)
         for key in (*ESTIMATOR_KEYS, *_EXTRA_PARAMETERS):
-            self.declare_parameter(key.name, key.default, descriptor_of(key)[1])
+            value = given[key.name].value if key.name in given else key.default
+            self.declare_parameter(key.name, value, descriptor_of(key)[1], ignore_override=True)
 
         values: dict[str, Any] = {}
         law = self.get_parameter("friction_law").value
@@ -248,11 +277,12 @@ class AdhesionEstimatorNode(Node):
         for name in prior_keys:
             self.declare_parameter(
                 name,
-                float("nan"),
+                given[name].value if name in given else float("nan"),
                 ParameterDescriptor(
                     description="prior centre of a law parameter (written by analyze)",
                     read_only=True,
                 ),
+                ignore_override=True,
             )
             values[name] = self.get_parameter(name).value
         missing = []
@@ -268,11 +298,7 @@ class AdhesionEstimatorNode(Node):
                 f"rig parameter(s) {', '.join(missing)} not set; pass the rig sheet, e.g. "
                 "--ros-args --params-file <recording>/rig.yaml"
             )
-        unknown = sorted(
-            name
-            for name in getattr(self, "_parameter_overrides", {})  # rclpy has no public API
-            if not self.has_parameter(name) and not name.startswith("qos_overrides.")
-        )
+        unknown = sorted(name for name in given if not self.has_parameter(name))
         if unknown:
             self.get_logger().warning(f"ignoring unknown parameter(s): {', '.join(unknown)}")
         try:
@@ -280,26 +306,38 @@ class AdhesionEstimatorNode(Node):
         except ValueError as err:
             raise NodeConfigurationError(str(err)) from None
 
-    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        """Validate runtime tuning keys and apply them to the running estimator.
+    def _given_parameters(self) -> dict[str, Parameter]:
+        """The parameters given to the node (declared from its overrides), without those
+        rclpy declares itself."""
+        return {
+            name: self.get_parameter(name)
+            for name in self.get_parameters_by_prefix("")
+            if name not in RCLPY_PARAMETERS and not name.startswith("qos_overrides.")
+        }
+
+    def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        """On-set callback: accept a change of runtime tuning keys only if the estimator
+        would take it; nothing is applied here (see :meth:`_apply_parameters`).
 
         rclpy has already refused read-only keys, wrong types and values out of range.
         """
-        runtime = {k.name: k for k in ESTIMATOR_KEYS if k.runtime}
-        tuning = {}
-        for p in parameters:
-            if p.name in runtime:
-                reason = check_value(runtime[p.name], p.value)
-                if reason is not None:
-                    return SetParametersResult(successful=False, reason=reason)
-                tuning[p.name] = p.value
+        tuning = _tuning_values(parameters)
+        for name, value in tuning.items():
+            if (reason := check_value(_RUNTIME_KEYS[name], value)) is not None:
+                return SetParametersResult(successful=False, reason=reason)
         if tuning:
             try:
-                self.estimator.retune(tuning)
+                EstimatorConfig.from_params(self.estimator.config.to_params() | tuning)
             except ValueError as err:
                 return SetParametersResult(successful=False, reason=str(err))
-            self.get_logger().info(f"retuned: {tuning}")
         return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, parameters: list[Parameter]) -> None:
+        """Post-set callback: retune the running estimator with the accepted tuning keys
+        (``AdhesionEstimator.retune`` keeps its state)."""
+        if tuning := _tuning_values(parameters):
+            self.estimator.retune(tuning)
+            self.get_logger().info(f"retuned: {tuning}")
 
     # -- inputs -------------------------------------------------------------------------
     def _handler(
