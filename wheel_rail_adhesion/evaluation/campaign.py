@@ -109,8 +109,39 @@ def evaluate(
     title = f"Scenario matrix: part {part}, {subset} subset" + (
         f", names containing {contains!r}" if contains else ""
     )
-    paths = write_outputs(rows, out, title=title)
+    paths = write_outputs(rows, out, title=title, provenance=provenance())
     return EvaluationResult(rows, paths, runner, time.perf_counter() - started)
+
+
+def provenance() -> str:
+    """Which estimator ran: the hash of the package's sources (the tuner's code digest)
+    and, in a git work tree, the commit and whether the package has uncommitted changes."""
+    import subprocess
+
+    from wheel_rail_adhesion.tuning.runners import code_digest
+
+    text = f"Package sources sha256 {code_digest()[:12]}"
+    package = Path(__file__).resolve().parents[1]
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=package,
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=10,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--", "."],
+            cwd=package,
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=10,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return text + "."
+    return text + f", git {head}" + (" with uncommitted changes." if dirty else ".")
 
 
 def format_summary(result: EvaluationResult) -> str:

@@ -31,8 +31,11 @@ FIGURE_NAME = "matrix.png"
 Row = Mapping[str, Any]
 
 
-def write_outputs(rows: Sequence[Row], out: Path, *, title: str) -> dict[str, Path]:
-    """Write the four files into ``out`` (created); their paths by kind."""
+def write_outputs(
+    rows: Sequence[Row], out: Path, *, title: str, provenance: str = ""
+) -> dict[str, Path]:
+    """Write the four files into ``out`` (created); their paths by kind. ``provenance``
+    (which code ran) goes under the title of both markdown files."""
     out.mkdir(parents=True, exist_ok=True)
     paths = {
         "csv": out / CSV_NAME,
@@ -41,8 +44,10 @@ def write_outputs(rows: Sequence[Row], out: Path, *, title: str) -> dict[str, Pa
         "figure": out / FIGURE_NAME,
     }
     write_csv(rows, paths["csv"])
-    paths["table"].write_text(table_markdown(rows, title=title), encoding="utf-8")
-    paths["summary"].write_text(summary_markdown(rows, title=title), encoding="utf-8")
+    table = table_markdown(rows, title=title, provenance=provenance)
+    paths["table"].write_text(table, encoding="utf-8")
+    summary = summary_markdown(rows, title=title, provenance=provenance)
+    paths["summary"].write_text(summary, encoding="utf-8")
     write_figure(rows, paths["figure"], title=title)
     return paths
 
@@ -86,11 +91,12 @@ COLUMNS = (
 )
 
 
-def table_markdown(rows: Sequence[Row], *, title: str) -> str:
+def table_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -> str:
     """The per-scenario table with the acceptance in its header."""
     lines = [
         f"# {title}",
         "",
+        *([provenance, ""] if provenance else []),
         _acceptance_text(),
         "",
         "| " + " | ".join(COLUMNS) + " |",
@@ -146,14 +152,15 @@ def _median(values: list[float]) -> float:
     return finite[mid] if len(finite) % 2 else 0.5 * (finite[mid - 1] + finite[mid])
 
 
-def summary_markdown(rows: Sequence[Row], *, title: str) -> str:
+def summary_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -> str:
     """A short summary (what the README carries): pass counts, medians, the failures by
     group."""
     clean = [r for r in rows if r["clean"]]
     lines = [
         f"## {title}",
         "",
-        f"{len(rows)} simulated runs ({len(clean)} clean), default estimator, no model.yaml.",
+        f"{len(rows)} simulated runs ({len(clean)} clean), default estimator, no model.yaml."
+        + (f" {provenance}" if provenance else ""),
         "",
         "| runs | pass all | issue 12 (trust) | issue 18 (sharp) | median error | "
         "median ±2σ coverage | median σ/limit |",
