@@ -11,23 +11,27 @@
   <maintainer email="wheel-rail-adhesion@example.com">wheel_rail_adhesion maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- What the package imports: ROS 2 Python and message packages (ros/, launch/), the
+       interface package of this repository (interfaces/wheel_rail_adhesion_msgs) and the
+       Python libraries with rosdep keys. filterpy, rosbags, tqdm and dask/distributed are
+       not rosdep keys on every platform: they come from pip (requirements.txt). -->
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>wheel_rail_adhesion_msgs</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numba</exec_depend>
-  <!-- filterpy and rosbags are not rosdep keys on every platform: they come from pip
-       (requirements.txt), see README.md. -->
 
-  <test_depend>ament_copyright</test_depend>
-  <test_depend>ament_flake8</test_depend>
-  <test_depend>ament_pep257</test_depend>
+  <!-- The tests publish rosgraph_msgs/Clock (use_sim_time) and run under pytest. -->
+  <test_depend>rosgraph_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

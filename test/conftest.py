@@ -11,9 +11,12 @@ from wheel_rail_adhesion.bag.reader import open_recording
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
 from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator, EstimatorConfig, Output
 from wheel_rail_adhesion.estimation.samples import Sample
+from wheel_rail_adhesion.physics.contact import ContactPatch
 
 BAGS = Path(__file__).resolve().parent.parent / "bags"
 RECORDINGS = ("rig_dry_120kmh", "rig_wet_200kmh", "rig_dry_to_wet_160kmh")
+CONTACT = ContactPatch(0.0065, 0.0055, 63765.0)
+"""The bundled rig's contact patch: semi-axes a, b [m] and wheel load Q [N] (half a 13 t axle)."""
 
 
 @cache

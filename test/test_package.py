@@ -25,20 +25,26 @@ PACKAGE = "wheel_rail_adhesion"
 LAUNCH_FILE = REPO / "launch" / "adhesion_estimator.launch.py"
 CONFIG_FILE = REPO / "config" / "adhesion_estimator.yaml"
 
-EXEC_DEPENDS = {
+ROS_EXEC_DEPENDS = {
     "rclpy",
-    "std_msgs",
+    "rcl_interfaces",
+    "builtin_interfaces",
     "sensor_msgs",
     "geometry_msgs",
     "diagnostic_msgs",
-    "rosgraph_msgs",
+    "wheel_rail_adhesion_msgs",
+    "launch",
+    "launch_ros",
+}
+"""The ROS packages the package and its launch files import (checked against the source)."""
+EXEC_DEPENDS = ROS_EXEC_DEPENDS | {
     "python3-numpy",
     "python3-scipy",
     "python3-yaml",
     "python3-matplotlib",
     "python3-numba",
 }
-TEST_DEPENDS = {"ament_copyright", "ament_flake8", "ament_pep257", "python3-pytest"}
+TEST_DEPENDS = {"rosgraph_msgs", "python3-pytest"}
 ESTIMATOR_KEYS = {key.name for key in config_keys_module.ESTIMATOR_KEYS}
 
 
@@ -87,6 +93,17 @@ def test_manifest_dependencies(manifest: ET.Element) -> None:
 
 
 # --- setup.py / setup.cfg -------------------------------------------------------------
+
+
+def test_manifest_declares_exactly_the_ros_packages_imported() -> None:
+    """Every ROS package imported by the package or a launch file is an exec_depend, and
+    every ROS exec_depend is imported (rosgraph_msgs: by the tests only)."""
+    ros = ROS_EXEC_DEPENDS | {"std_msgs", "rosgraph_msgs", "ament_index_python"}
+    files = [*(REPO / PACKAGE).rglob("*.py"), *(REPO / "launch").glob("*.py")]
+    imported = {n.split(".")[0] for f in files for n in _imports(f)} & ros
+    assert imported == ROS_EXEC_DEPENDS
+    tests = {n.split(".")[0] for f in (REPO / "test").rglob("*.py") for n in _imports(f)}
+    assert "rosgraph_msgs" in tests
 
 
 def test_setup_identity_matches_manifest(

@@ -1,4 +1,4 @@
-"""Tests of reading recordings (bag-format.md) with the real rosbags library on real files."""
+"""Tests of reading recordings (docs/bag-format.md) with the real rosbags library on real files."""
 
 from __future__ import annotations
 

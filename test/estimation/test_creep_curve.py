@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import CONTACT
 
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
-from wheel_rail_adhesion.physics.contact import ContactPatch
 from wheel_rail_adhesion.physics.friction_laws import make_friction_law
 from wheel_rail_adhesion.physics.polach import PolachModel
-
-CONTACT = ContactPatch(0.0065, 0.0055, 63765.0)
 
 
 def test_rows_equal_polach_with_the_law_object() -> None:

@@ -5,14 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import CONTACT
 
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.law_bank import LawBank, _mixture
 from wheel_rail_adhesion.estimation.limit_propagation import LimitPropagator
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
-from wheel_rail_adhesion.physics.contact import ContactPatch
 
-CONTACT = ContactPatch(0.0065, 0.0055, 63765.0)
 SPEED = 30.0
 
 

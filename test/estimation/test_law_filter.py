@@ -6,13 +6,12 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from conftest import CONTACT
 
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.law_filter import FilterSettings, LawFilter
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
-from wheel_rail_adhesion.physics.contact import ContactPatch
 
-CONTACT = ContactPatch(0.0065, 0.0055, 63765.0)
 CURVE = CreepCurve("polach_exponential", CONTACT)
 SPEED = 30.0
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import CONTACT
 from filterpy.kalman import MerweScaledSigmaPoints, unscented_transform
 
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
@@ -13,12 +14,10 @@ from wheel_rail_adhesion.estimation.limit_propagation import (
     peak_moments,
     sigma_points,
 )
-from wheel_rail_adhesion.physics.contact import ContactPatch
 from wheel_rail_adhesion.physics.friction_laws import make_friction_law
 from wheel_rail_adhesion.physics.peak import model_adhesion_limit
 from wheel_rail_adhesion.physics.polach import PolachModel, polach_adhesion
 
-CONTACT = ContactPatch(0.0065, 0.0055, 63765.0)
 RNG = np.random.default_rng(20261212)
 
 

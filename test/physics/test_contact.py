@@ -18,7 +18,7 @@ from wheel_rail_adhesion.physics.contact import (
 
 G_NODES = np.round(np.arange(1, 11) / 10.0, 10)
 
-# Kalker 1990, table E.3 at nu = 0.25, as transcribed in shared/seed-notes.md
+# Kalker 1990, table E.3 at nu = 0.25
 NOTES_C11_A_LE_B = [3.31, 3.37, 3.44, 3.53, 3.62, 3.72, 3.81, 3.91, 4.01, 4.12]
 NOTES_C22_A_LE_B = [2.52, 2.63, 2.75, 2.88, 3.01, 3.14, 3.28, 3.41, 3.54, 3.67]
 NOTES_C11_A_GT_B = [11.7, 7.78, 6.34, 5.57, 5.10, 4.78, 4.54, 4.36, 4.22, 4.12]

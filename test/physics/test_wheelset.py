@@ -1,4 +1,4 @@
-"""Creepage and the wheelset balance (bag-format.md), for one measurement and for arrays."""
+"""Creepage and the wheelset balance (docs/bag-format.md), for one measurement and for arrays."""
 
 from __future__ import annotations
 

@@ -65,8 +65,9 @@ ALIGNMENT_DELAY = 0.5
 """alignment_delay [s] of the equality test. The aligner's output depends on the arrival
 order across topics only when a sample arrives later than about alignment_delay minus one
 sample period behind the newest stamp; DDS delivered the JointState topics up to 150 ms
-(data time, at 2x) behind the TwistStamped one on a loaded 2-CPU machine, beyond the default
-30 ms. With 0.5 s on both sides the live result must equal the offline one exactly."""
+(data time, at 2x) behind the TwistStamped one on a loaded 2-CPU machine, as late as the
+default alignment_delay (0.15 s). With 0.5 s on both sides the live result must equal the
+offline one exactly."""
 
 Message = tuple[float, str, Any]  # header stamp [s], channel, rclpy message
 

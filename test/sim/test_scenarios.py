@@ -1,7 +1,7 @@
 """Traction end to end: the motoring scenarios simulated, replayed and scored.
 
 In traction the motor drives the wheel (negative brake torque), the wheel runs faster than
-the roller: creepage s < 0 and adhesion mu < 0 (bag-format.md's signs), in the recording
+the roller: creepage s < 0 and adhesion mu < 0 (docs/bag-format.md's signs), in the recording
 and in the estimates. The published adhesion limit and optimal creepage are magnitudes,
 positive in braking and traction alike: the peak |mu| and the |s| where it lies.
 """

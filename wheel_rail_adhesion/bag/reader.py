@@ -1,4 +1,4 @@
-"""Read roller-rig recordings (rosbag2 folders, bag-format.md) into time-ordered samples.
+"""Read roller-rig recordings (rosbag2 folders, docs/bag-format.md) into time-ordered samples.
 
 A recording is a rosbag2 folder (``mcap`` or ``sqlite3`` storage) holding three topics:
 ``/wheel_speed`` and ``/brake_torque`` (``sensor_msgs/msg/JointState``, one entry per axle) and

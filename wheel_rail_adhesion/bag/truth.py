@@ -1,6 +1,6 @@
 """Ground truth of simulated recordings, and how well estimates match it.
 
-``truth.csv`` (bag-format.md) holds the true creepage, adhesion, adhesion limit mu_max and
+``truth.csv`` (docs/bag-format.md) holds the true creepage, adhesion, adhesion limit mu_max and
 optimal creepage s_opt on the sensor clock. Only simulated recordings have one; nothing in
 the estimator needs it — it serves tests, benchmarks and reports.
 """

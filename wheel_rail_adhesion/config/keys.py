@@ -51,7 +51,7 @@ RIG_KEY_DESCRIPTIONS: tuple[ConfigKey, ...] = (
     ),
     ConfigKey("axles", ["wheelset_1"], "-", "wheelset names as in JointState name[]"),
 )
-"""The rig keys (bag-format.md); read-only in the node."""
+"""The rig keys (docs/bag-format.md); read-only in the node."""
 
 ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
     ConfigKey(

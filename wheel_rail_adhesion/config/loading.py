@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 from wheel_rail_adhesion.config.keys import ESTIMATOR_KEYS, invalid_values
 from wheel_rail_adhesion.config.rig_sheet import RIG_KEYS, load_params_file
+from wheel_rail_adhesion.contract import RIG_FILE_NAME
 from wheel_rail_adhesion.errors import ConfigurationError
 
 if TYPE_CHECKING:
@@ -49,8 +50,6 @@ def configuration_values(bag: Path, params: Path | None, law: str | None) -> dic
     ``tuned.yaml``) takes the rig keys from that ``rig.yaml``, as the node would from a
     second ``--params-file``; ``law`` overrides ``friction_law`` (a registry name or 'auto').
     """
-    from wheel_rail_adhesion.bag.reader import RIG_FILE_NAME
-
     params = _params_file(bag, params)
     given = load_params_file(params)
     sheet = bag / RIG_FILE_NAME
@@ -67,8 +66,6 @@ def configuration_values(bag: Path, params: Path | None, law: str | None) -> dic
 
 def _params_file(bag: Path, params: Path | None) -> Path:
     """``params``, or the recording's rig sheet (ValueError when it has none)."""
-    from wheel_rail_adhesion.bag.reader import RIG_FILE_NAME
-
     if params is not None:
         return params
     sheet = bag / RIG_FILE_NAME

@@ -1,6 +1,6 @@
 """The rig parameter sheet: wheelset and contact data of one roller rig, from a params file.
 
-Every recording carries a ``rig.yaml`` beside its ``metadata.yaml`` (bag-format.md). It is a
+Every recording carries a ``rig.yaml`` beside its ``metadata.yaml`` (docs/bag-format.md). It is a
 ROS 2 parameter file for the ``adhesion_estimator`` node, so the same file serves
 ``ros2 run ... --ros-args --params-file rig.yaml`` on a ROS system and the offline replay
 here. This module reads such files without rclpy and validates the rig keys; the estimator
@@ -51,7 +51,7 @@ _ParamsLoader.add_implicit_resolver(
 
 @dataclass(frozen=True)
 class RigParameters:
-    """Wheelset and contact data of the rig (the rig keys of bag-format.md).
+    """Wheelset and contact data of the rig (the rig keys of docs/bag-format.md).
 
     Attributes:
         wheel_radius: declared rolling radius R [m].
@@ -115,7 +115,7 @@ class RigParameters:
 
 
 RIG_KEYS: tuple[str, ...] = tuple(f.name for f in fields(RigParameters))
-"""Names of the rig keys, in the order of bag-format.md."""
+"""Names of the rig keys, in the order of docs/bag-format.md."""
 
 _FLOAT_KEYS = (
     "wheel_radius",

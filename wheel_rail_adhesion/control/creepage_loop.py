@@ -2,7 +2,7 @@
 
 Braking (wheel-slide protection) and motoring (anti-slip) are one loop on magnitudes: the
 creepage magnitude |s_m| with s_m = (V_m - omega_m*R)/V_m computed from the measured speeds
-and the *declared* radius R (bag-format.md), and the torque magnitude |T| that the brake
+and the *declared* radius R (docs/bag-format.md), and the torque magnitude |T| that the brake
 retards or the motor drives the wheel with. The contract's torque channel carries
 T_b = +|T| braking and T_b = -|T| motoring. The law is a discrete PI
 
@@ -10,7 +10,7 @@ T_b = +|T| braking and T_b = -|T| motoring. The law is a discrete PI
 
 clamped to [0, ``torque_max``] and rate-limited (apply and release rates); the integral is
 back-calculated whenever the clamp or the rate limit act (anti-windup, Astrom & Hagglund
-2006, Advanced PID Control, sec. 3.5). Gains from the linearised wheelset (bag-format.md's
+2006, Advanced PID Control, sec. 3.5). Gains from the linearised wheelset (docs/bag-format.md's
 balance J domega/dt = n mu Q R - T_b with s = 1 - omega R/V): d|s|/dt = R/(J V) * (|T| -
 n Q R |mu|), so K_p = J V omega_c / R puts the loop crossover at omega_c [rad/s] where the
 creep curve is flat (near and past the adhesion peak, where the open wheelset is unstable)

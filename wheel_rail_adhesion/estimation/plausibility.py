@@ -7,7 +7,7 @@ a sample and names why (:data:`GATE_REASONS`); the estimator counts the reasons 
 ``/diagnostics`` shows them. Three kinds of bound, per channel:
 
 - range: |V| within ``max_vehicle_speed`` (no reverse beyond :data:`REVERSE_TOLERANCE`: the
-  contract is forward positive, bag-format.md), omega within the wheel speed of that vehicle
+  contract is forward positive, docs/bag-format.md), omega within the wheel speed of that vehicle
   speed with :data:`WHEEL_OVERSPEED`, T_b within [``min_brake_torque``,
   ``max_brake_torque``] (the actuator's range);
 - rate: against the channel's last accepted sample, |dV/dt| within
@@ -17,7 +17,7 @@ a sample and names why (:data:`GATE_REASONS`); the estimator counts the reasons 
   with one another for :data:`RATE_CONFIRMATION` seconds is a real new level (e.g. a
   sensor reconnected), not a glitch: the gate moves to it. The wheel's acceleration bound,
   |domega/dt| <= (|T_b| + n*Q*R*mu_ceiling)/J from the balance J*domega/dt = n*mu*Q*R - T_b
-  (bag-format.md), needs the torque of the same instant: the measurement builder applies
+  (docs/bag-format.md), needs the torque of the same instant: the measurement builder applies
   it to the aligned samples (its spike rejection);
 - stamp: no more than ``max_stamp_lead`` ahead of the data clock (the newest stamp that
   passed this check). A forward jump of the clock is believed only when :data:`JUMP_CONFIRMATION`

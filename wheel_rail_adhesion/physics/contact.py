@@ -4,7 +4,7 @@ Kalker's coefficients c11 (longitudinal), c22 (lateral) and c23 (spin) depend on
 semi-axis ratio and Poisson's ratio (Kalker 1990, table E.3; first published in Kalker's
 1967 thesis). The table is exact at its nodes, linear in g between them (g = a/b for
 a <= b, g = b/a for a > b) and, between the tabulated Poisson ratios 0, 0.25 and 0.5,
-1/c is interpolated quadratically in nu (the usual way, see ``shared/seed-notes.md``).
+1/c is interpolated quadratically in nu (the usual way with Kalker's three tables).
 
 :func:`hertz_contact` gives the semi-axes of the elliptic Hertz contact from the principal
 curvatures of wheel and rail (or roller), Johnson 1985, *Contact Mechanics*, §3.5, §4.2.

@@ -10,7 +10,7 @@ built with array parameters (``from_vector``) evaluates many parameter sets at o
 is how the estimator pushes its sigma points and Jacobian columns through the model.
 
 Sources: the 2023 review of friction models for wheel–rail adhesion (its table of laws,
-eqs. 1–13) and the original papers it cites; see ``../shared/seed-notes.md``.
+eqs. 1–13) and the original papers it cites.
 """
 
 from __future__ import annotations

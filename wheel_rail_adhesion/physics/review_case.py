@@ -3,7 +3,7 @@
 Full-scale roller rig, wet rail, axle load 13 t (Q = 13e3 kg * 9.81 m/s^2 / 2 per wheel).
 The review fitted four laws, from the static value, the asymptote and one point of the
 measured curve, at 190 and 200 km/h, and put them into Polach's model with k_A = k_S = 1
-(see ``shared/seed-notes.md``, "The review's case study"), with w = s*V [m/s]:
+(the review's case study), with w = s*V [m/s]:
 
     190 km/h: f_C = 0.19;  f_L = max(0.19 - 0.005 w, 0.16);  f_R = 0.19/(1 + 0.03 w);
               f_E = 0.1 + 0.09 exp(-0.06 w)

@@ -1,7 +1,7 @@
 """Creepage and the wheelset balance: the two relations the measurements rest on.
 
-Creepage (braking positive):      s = (V - omega * R) / V                 (bag-format.md)
-Wheelset balance:                 J * domega/dt = n * mu * Q * R - T_b     (bag-format.md)
+Creepage (braking positive):      s = (V - omega * R) / V                 (docs/bag-format.md)
+Wheelset balance:                 J * domega/dt = n * mu * Q * R - T_b     (docs/bag-format.md)
 
 so the adhesion coefficient the rails transmit is measured as
 mu = (T_b + J * domega/dt) / (n * Q * R). Braking gives s > 0, mu > 0; traction (T_b < 0,

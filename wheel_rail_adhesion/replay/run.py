@@ -218,7 +218,7 @@ def replay(
     """Replay the recording folder ``bag`` through the estimator into ``out_dir``.
 
     Args:
-        bag: rosbag2 recording folder (bag-format.md).
+        bag: rosbag2 recording folder (docs/bag-format.md).
         params: ROS 2 params file with the rig (and estimator) keys; None: the recording's
             ``rig.yaml``.
         law: overrides ``friction_law``: a registry name or 'auto'; None keeps the file's.
@@ -242,7 +242,7 @@ def replay(
         OutputExistsError: an output would replace an input or a path this tool did not
             write.
     """
-    from wheel_rail_adhesion.bag.reader import IncompleteRecordingError, open_recording
+    from wheel_rail_adhesion.bag.reader import open_recording
     from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
 
     bag, out_dir = Path(bag), Path(out_dir)
@@ -254,10 +254,7 @@ def replay(
     writer = BackgroundWriter()  # starts while the recording is read
     try:
         started = time.perf_counter()
-        try:
-            recording = open_recording(bag)
-        except IncompleteRecordingError as err:
-            recording = err.recording
+        recording = open_recording(bag, allow_partial=True)  # damage: reported below
         read_seconds = time.perf_counter() - started
 
         samples = list(recording.samples())

@@ -3,7 +3,7 @@ and benchmarks the inverse builders). The only place the input message packages 
 imported: the offline replay reads the same fields from rosbags messages
 (:mod:`wheel_rail_adhesion.bag.reader`) without ROS.
 
-Inputs (bag-format.md): ``wheel_speed`` and ``brake_torque`` are ``sensor_msgs/JointState``
+Inputs (docs/bag-format.md): ``wheel_speed`` and ``brake_torque`` are ``sensor_msgs/JointState``
 (``velocity[i]`` [rad/s] and ``effort[i]`` [N m] for axle ``name[i]``), ``vehicle_speed``
 is ``geometry_msgs/TwistStamped`` (``twist.linear.x`` [m/s]). Time is always
 ``header.stamp``.

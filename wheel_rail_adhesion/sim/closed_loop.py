@@ -5,10 +5,10 @@ inertia reduced to its surface is the vehicle's mass per axle, m_e, so the surfa
 follows the vehicle's equation of motion instead of a speed profile. All SI; n contacts per
 axle, Q normal load per contact, R_t the true rolling radius:
 
-    wheelset   J * domega/dt = n * mu * Q * R_t - T_b                   (bag-format.md)
+    wheelset   J * domega/dt = n * mu * Q * R_t - T_b                   (docs/bag-format.md)
     vehicle    m_e * dV/dt   = - n * mu * Q                              (Newton, no drive)
     actuator   dT_b/dt = (T_cmd - T_b) / tau_a                           (first-order lag)
-    creepage   s = (V - omega * R_t) / V                                 (bag-format.md)
+    creepage   s = (V - omega * R_t) / V                                 (docs/bag-format.md)
     adhesion   mu = mu(s, V; h, T)             (:class:`~.true_contact.RigContact`)
 
 Braking (T_b > 0, s > 0) is wheel-slide protection, motoring (T_b < 0, s < 0) anti-slip

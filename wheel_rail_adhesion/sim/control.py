@@ -8,11 +8,11 @@ rig would, and sets the brake-torque demand
 
 clamped to [0, ``torque_max``] for braking (s* >= 0) and to [-``torque_max``, 0] for
 traction (s* < 0: a negative brake torque is the motor's drive torque, the wheel runs
-faster than the roller, s < 0, mu < 0; bag-format.md's sign convention), and changed by at
+faster than the roller, s < 0, mu < 0; docs/bag-format.md's sign convention), and changed by at
 most ``torque_rate_limit`` per second; the actuator follows the demand with a first-order
 lag (``actuator_time_constant``, integrated by the simulator). The gains follow from the
 linearised wheelset: with s = 1 - omega*R/V, ds/dt = R/(J*V) * (T_b - n*Q*R*mu)
-(bag-format.md's balance), a proportional gain K_p = J*V*omega_c/R gives the loop
+(docs/bag-format.md's balance), a proportional gain K_p = J*V*omega_c/R gives the loop
 crossover omega_c [rad/s] where the friction slope is small (near and past the adhesion
 peak, where the falling branch makes the open wheelset unstable), and K_i = K_p*omega_i
 puts the PI corner at omega_i [rad/s]. Gains are scheduled with the measured speed V_m. On
@@ -79,7 +79,7 @@ class SlipController:
         self.command = 0.0
 
     def measured_creepage(self, wheel_speed: float, vehicle_speed: float) -> float:
-        """s_m = (V_m - omega_m*R_declared)/V_m [-] (bag-format.md)."""
+        """s_m = (V_m - omega_m*R_declared)/V_m [-] (docs/bag-format.md)."""
         return creepage(vehicle_speed, wheel_speed, self._radius)
 
     def update(

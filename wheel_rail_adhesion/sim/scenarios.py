@@ -9,7 +9,7 @@ wet parameter sets (:mod:`wheel_rail_adhesion.sim.true_contact`). Two kinds of t
 - slip-controlled braking at a target creepage (20 s), here with a dry-to-wet change;
 - traction (``sweep_traction_dry_120``, ``anti_slip_cycling_wet_160``): the creepage
   target is negative, the controller's negative torque drives the wheel faster than the
-  roller (s < 0, mu < 0, bag-format.md's signs) and it spins past the peak.
+  roller (s < 0, mu < 0, docs/bag-format.md's signs) and it spins past the peak.
 
 The ``sweep_with_*`` scenarios each switch on one effect of
 :mod:`wheel_rail_adhesion.sim.true_effects` at its default (physically sized) strength; the

@@ -1,10 +1,10 @@
 """Sensor models of the simulated rig: sampling, noise, quantisation, stamps, drops, latency.
 
-Each channel of the recording contract (bag-format.md) is sampled on its own clock at its
+Each channel of the recording contract (docs/bag-format.md) is sampled on its own clock at its
 own rate; a sample's ``header.stamp`` is the time it was taken (plus a stamping delay when
 the ``sensor_delay`` effect names the channel), and the bag's receive time is later. The
 defaults reproduce what the bundled recordings ``bags/rig_*`` show (measured against their
-truth.csv; the lead's brief gave ~0.008 rad/s, ~90 N m and ~0.002 m/s for the noise):
+truth.csv):
 
 | channel | rate | noise (1 sigma) | quantum |
 |---|---|---|---|

@@ -2,7 +2,7 @@
 
 ``simulate_to_bag`` runs a named scenario (:mod:`wheel_rail_adhesion.sim.scenarios`) through the
 simulator (:mod:`wheel_rail_adhesion.sim.simulator`) and writes what the recording contract
-(bag-format.md) asks:
+(docs/bag-format.md) asks:
 
 - a rosbag2 folder (MCAP by default, through :func:`~wheel_rail_adhesion.bag.reader.write_bag`)
   with ``/wheel_speed`` and ``/brake_torque`` (``sensor_msgs/msg/JointState``: ``name`` =
@@ -149,7 +149,7 @@ def _message(channel: str, stamp_ns: int, value: float, axle: str, store: Any) -
 
 def write_rig_sheet(path: Path, rig: RigParameters) -> None:
     """``rig`` as a ROS 2 params file: ``adhesion_estimator: ros__parameters:`` with the rig
-    keys of bag-format.md, nothing else."""
+    keys of docs/bag-format.md, nothing else."""
     text = params_file_text(
         rig.to_params(), comments=["roller-rig parameter sheet for this recording"]
     )

@@ -2,11 +2,11 @@
 
 Model (all SI; n contacts per axle, Q normal load per contact, R_t the true rolling radius):
 
-    wheelset   J * domega/dt = n * mu * Q * R_t - T_b                    (bag-format.md)
+    wheelset   J * domega/dt = n * mu * Q * R_t - T_b                    (docs/bag-format.md)
     roller     m_r * dV/dt   = F_d - n * mu * Q,   m_r = I_r / R_r^2       (Newton, surface)
     drive      F_d = m_r * dV_ref/dt + k_p * (V_ref - V) + z,  dz/dt = k_i * (V_ref - V)
     actuator   dT_b/dt = (T_cmd - T_b) / tau_a                          (first-order lag)
-    creepage   s = (V - omega * R_t) / V                                (bag-format.md)
+    creepage   s = (V - omega * R_t) / V                                (docs/bag-format.md)
     adhesion   mu = mu(s, V; h, T)                  (:class:`~.rig_contact.RigContact`)
     effects    dT/dt, dh/dt                         (:mod:`~.rig_effects`)
 
@@ -58,7 +58,7 @@ from wheel_rail_adhesion.sim.true_effects import RigEffects
 Array = NDArray[np.float64]
 
 TRUTH_COLUMNS = (*CONTRACT_TRUTH_COLUMNS, "h", "T")
-"""truth.csv columns: the eight of bag-format.md, then the layer h [-] and the temperature
+"""truth.csv columns: the eight of docs/bag-format.md, then the layer h [-] and the temperature
 rise T [K] (the model's states)."""
 
 

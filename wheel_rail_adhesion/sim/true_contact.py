@@ -16,7 +16,7 @@ Polach's slip-area traction only, the initial slope stays Kalker's (Polach 2005)
 
 The published parameter sets of Polach (2005) serve as the default conditions:
 dry k_A = 1, k_S = 0.4, mu0 = 0.55, A = 0.4, B = 0.6 s/m; wet k_A = 0.3, k_S = 0.1,
-mu0 = 0.3, A = 0.4, B = 0.2 s/m (as reproduced in ``shared/seed-notes.md``).
+mu0 = 0.3, A = 0.4, B = 0.2 s/m.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 A falling-friction creep-force model (Polach's model with a law f(w) of the sliding speed
 w = s*V) describes a steady state of a surface that does not change. Measured roller-rig
-curves show more (``shared/seed-notes.md``, "RigEffects the falling-friction models lack"):
+curves show more (the references below):
 
 - ``thermal``: frictional heat raises the contact temperature, and friction falls with
   temperature (Ertz & Knothe 2002; CONTACT's temperature-dependent friction, Vollebregt).
@@ -32,9 +32,8 @@ Sources:
     contacts, part III - fully flooded results. J. Lubrication Technology 99, 264-276.
     Voltr P., Lata M. (2015): Transient wheel-rail adhesion characteristics under the
     cleaning effect of sliding. Vehicle System Dynamics 53(5), 605-618.
-    Vollebregt E.: CONTACT user guide, temperature-dependent friction (named in
-    ``shared/seed-notes.md``; the piecewise-linear form used here is this module's reading
-    of it and was not checked against the guide).
+    Vollebregt E.: CONTACT user guide, temperature-dependent friction (the piecewise-linear
+    form used here is this module's reading of it and was not checked against the guide).
     Zhang W., Chen J., Wu X., Jin X. (2002): Wheel/rail adhesion and analysis by using full
     scale roller rig. Wear 253, 82-88.
 """

@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from wheel_rail_adhesion.bag.reader import IncompleteRecordingError, open_recording
+from wheel_rail_adhesion.bag.reader import open_recording
 from wheel_rail_adhesion.bag.truth import Truth, score_limits, truth_beside
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
 from wheel_rail_adhesion.estimation.estimator import (
@@ -224,10 +224,7 @@ def _stat_key(path: Path) -> tuple[tuple[str, int, int], ...]:
 @lru_cache(maxsize=16)
 def _samples(path: str, _stat: tuple[Any, ...]) -> tuple[tuple[Sample, ...], str | None]:
     """The recording's samples (a damaged one's readable part) and where it stopped."""
-    try:
-        recording = open_recording(path)
-    except IncompleteRecordingError as err:
-        recording = err.recording
+    recording = open_recording(path, allow_partial=True)
     return tuple(recording.samples()), recording.stopped
 
 
