@@ -1,5 +1,5 @@
-"""Close the loop with measured data: the residual of the base model, the effect it lacks,
-the model with that effect, and the error before and after.
+"""Close the loop with measured data: the residual of the base model, the effects it lacks,
+the model with them, and the error before and after.
 
 1. The measured pairs (s, mu) come from the very code the estimator runs (aligner and
    windowed wheelset balance, :mod:`wheel_rail_adhesion.estimation.measurement`).
@@ -9,12 +9,13 @@ the model with that effect, and the error before and after.
    folds, so neighbouring samples do not leak across the split; Roberts et al. 2017), and
    by the Bayesian information criterion. An effect is chosen only when it lowers the
    held-out error by a clear margin AND the BIC; otherwise the answer is ``none``.
-4. The chosen effect is refitted on all data; errors before and after are reported.
+4. Forward selection (:mod:`wheel_rail_adhesion.analysis.selection`) adds effects one
+   at a time under those gates; a change of surface is no effect but a split of the
+   series into segments, each with its own law (:attr:`MeasuredSeries.changes`).
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -24,16 +25,16 @@ from numpy.typing import NDArray
 from scipy.optimize import least_squares
 
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
-from wheel_rail_adhesion.errors import ConfigurationError, RecordingError
+from wheel_rail_adhesion.errors import RecordingError
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.estimator import (
+    CHANNEL_DELAY_KEYS,
     NO_EFFECT,
     AdhesionEstimator,
     EstimatorConfig,
-    make_contact,
 )
 from wheel_rail_adhesion.estimation.samples import Sample
-from wheel_rail_adhesion.physics.effects import EFFECTS, Drivers, Effect, SensorDelay
+from wheel_rail_adhesion.physics.effects import Drivers, Effect
 
 Array = NDArray[np.float64]
 
@@ -46,13 +47,12 @@ CV_MARGIN = 0.8
 BIC_MARGIN = 10.0
 """...and lower the BIC by at least this much ("very strong" evidence above 10, Kass &
 Raftery 1995)."""
-DELAY_GRID = np.round(np.arange(-0.06, 0.0601, 0.005), 3) + 0.0  # 0 exactly, not -2.8e-17
-"""Wheel-speed delays tried by the sensor-delay candidate [s]."""
 
 
 @dataclass(frozen=True)
 class MeasuredSeries:
-    """Measured pairs of one axle: t [s], V [m/s], s [-], mu [-] and its variance."""
+    """Measured pairs of one axle: t [s], V [m/s], s [-], mu [-] and its variance; the
+    surface segment of each pair (0 before the first change of surface, then 1, ...)."""
 
     axle: str
     t: Array
@@ -61,9 +61,19 @@ class MeasuredSeries:
     adhesion: Array
     adhesion_var: Array
     normal_load: float
+    changes: tuple[float, ...] = ()
 
     def __len__(self) -> int:
         return len(self.t)
+
+    @property
+    def segment(self) -> NDArray[np.intp]:
+        """Index of the surface segment of each pair (split at :attr:`changes` [s])."""
+        return np.searchsorted(np.asarray(self.changes, float), self.t, side="right")
+
+    @property
+    def n_segments(self) -> int:
+        return len(self.changes) + 1
 
     def drivers(self) -> Drivers:
         return Drivers(self.t, self.vehicle_speed, self.creepage, self.adhesion, self.normal_load)
@@ -75,20 +85,24 @@ def measure(
     config: EstimatorConfig | None = None,
     *,
     axle: str | None = None,
+    delays: Mapping[str, float] | None = None,
     wheel_speed_delay: float = 0.0,
 ) -> MeasuredSeries:
     """The estimator's measurements of ``axle`` (default: the first) over ``samples``.
 
-    ``wheel_speed_delay`` [s]: the wheel-speed stamps describe t - delay (sensor lag).
+    ``delays`` [s]: stamping delays by key (:data:`CHANNEL_DELAY_KEYS`; a channel stamped
+    d late shows at stamp t the value of t - d); ``wheel_speed_delay`` the older form.
     """
     config = config or EstimatorConfig()
     axle = axle or rig.axles[0]
-    # the plain measurement, or shifted by the candidate delay: effects fitted earlier
+    wanted = {k: 0.0 for k in CHANNEL_DELAY_KEYS.values()} | dict(delays or {})
+    if wheel_speed_delay:
+        wanted["wheel_speed_delay"] = wheel_speed_delay
+    # the plain measurement, or shifted by the candidate delays: effects fitted earlier
     # (a model.yaml as --params) must not bias what the analyser fits anew
-    delay = {"wheel_speed_delay": wheel_speed_delay} if wheel_speed_delay else {}
     estimator = AdhesionEstimator(
         rig,
-        replace(config, effect=SensorDelay.name if delay else NO_EFFECT, effect_parameters=delay),
+        replace(config, effect=NO_EFFECT, effects=(), effect_parameters={}, **wanted),
     )
     pairs = [m for m in estimator.measurements(samples, axle) if abs(m.creepage) >= MIN_CREEPAGE]
     if len(pairs) < 4 * CV_FOLDS:
@@ -104,7 +118,8 @@ def measure(
 
 @dataclass(frozen=True)
 class Fit:
-    """A fitted model: law parameters (unbounded u), effect parameters (physical), errors."""
+    """A fitted model: law parameters (unbounded u; of the first segment, all segments in
+    ``segment_law_u``), effect parameters (physical), errors."""
 
     effect: str
     law_u: Array
@@ -113,37 +128,59 @@ class Fit:
     rmse: float
     bic: float
     n_parameters: int
+    segment_law_u: tuple[Array, ...] = ()
 
 
 class CreepModel:
-    """Friction law in Polach's model, optionally with one effect, fitted to a series."""
+    """Friction law in Polach's model, one per surface segment, with effects shared
+    across the segments; fitted to a series. Several effects add their creepage shifts
+    and multiply their friction scales."""
 
-    def __init__(self, curve: CreepCurve, effect: Effect | None = None) -> None:
+    def __init__(
+        self,
+        curve: CreepCurve,
+        effect: Effect | Sequence[Effect] | None = None,
+        *,
+        n_segments: int = 1,
+    ) -> None:
         self.curve = curve
-        self.effect = effect
-        self.effect_parameters = (
-            () if effect is None or not effect.changes_prediction else effect.parameters
-        )
+        effects = [] if effect is None else [effect] if isinstance(effect, Effect) else effect
+        self.effects = [e for e in effects if e.changes_prediction]
+        self.effect = self.effects[-1] if self.effects else None
+        self.effect_parameters = tuple(p for e in self.effects for p in e.parameters)
+        self.n_segments = n_segments
+
+    @property
+    def n_law(self) -> int:
+        return self.curve.dim * self.n_segments
 
     @property
     def n_parameters(self) -> int:
-        return self.curve.dim + len(self.effect_parameters)
+        return self.n_law + len(self.effect_parameters)
 
-    def starts(self, series: MeasuredSeries) -> list[Array]:
-        """Starting vectors: the law's prior with each of the effect's starting points."""
-        law = self.curve.prior_mean()
+    def starts(
+        self, series: MeasuredSeries, warm: Mapping[str, float] | None = None
+    ) -> list[Array]:
+        """Starting vectors: the law's prior in every segment, the earlier effects at
+        ``warm`` (their fitted values), the newest effect at each of its starting points."""
+        law = np.tile(self.curve.prior_mean(), self.n_segments)
         if not self.effect_parameters:
             return [law]
         assert self.effect is not None
+        warm = dict(warm or {})
+        earlier = {p.name: warm.get(p.name, p.default) for p in self.effect_parameters}
         return [
-            np.concatenate([law, [p.to_unbounded(start[p.name]) for p in self.effect_parameters]])
+            np.concatenate(
+                [law, [p.to_unbounded((earlier | start)[p.name]) for p in self.effect_parameters]]
+            )
             for start in self.effect.starts(series.drivers())
         ]
 
     def split(self, z: Array) -> tuple[Array, dict[str, float]]:
-        law = z[: self.curve.dim]
+        """(law rows (n_segments, dim) in unbounded u, physical effect parameters)."""
+        law = z[: self.n_law].reshape(self.n_segments, self.curve.dim)
         eff = {
-            p.name: float(p.from_unbounded(z[self.curve.dim + i]))
+            p.name: float(p.from_unbounded(z[self.n_law + i]))
             for i, p in enumerate(self.effect_parameters)
         }
         return law, eff
@@ -151,21 +188,27 @@ class CreepModel:
     def predict(self, z: Array, series: MeasuredSeries) -> Array:
         """Predicted mu [-] at every measurement of ``series`` for parameters ``z``."""
         law, eff = self.split(z)
-        shift, scale = (np.zeros(len(series)), np.ones(len(series)))
-        if self.effect_parameters:
-            assert self.effect is not None
-            drivers = series.drivers()
-            shift, scale = self.effect.series(eff | self.effect.fixed_values(drivers), drivers)
+        n = len(series)
+        shift, scale = np.zeros(n), np.ones(n)
+        drivers = series.drivers()
+        for effect in self.effects:
+            ds, ms = effect.series(eff | effect.fixed_values(drivers), drivers)
+            shift, scale = shift + ds, scale * ms
+        rows = law[0] if self.n_segments == 1 else law[np.minimum(series.segment, len(law) - 1)]
         return self.curve.adhesion(
-            law, series.creepage + shift, series.vehicle_speed, friction_scale=scale
+            rows, series.creepage + shift, series.vehicle_speed, friction_scale=scale
         )
 
     def fit(
-        self, series: MeasuredSeries, mask: Array | None = None, start: Array | None = None
+        self,
+        series: MeasuredSeries,
+        mask: Array | None = None,
+        start: Array | None = None,
+        warm: Mapping[str, float] | None = None,
     ) -> Array:
         """Least-squares parameters on the measurements selected by ``mask``."""
         mask = np.ones(len(series), bool) if mask is None else mask
-        starts = self.starts(series) if start is None else [start]
+        starts = self.starts(series, warm) if start is None else [start]
 
         def residual(z: Array) -> Array:
             return (self.predict(z, series) - series.adhesion)[mask]
@@ -182,32 +225,38 @@ def _bic(residual: Array, k: int) -> float:
     return n * math.log(max(float(residual @ residual) / n, 1e-300)) + k * math.log(n)
 
 
-def fit_model(model: CreepModel, series: MeasuredSeries, name: str) -> Fit:
-    """Fit on all data and report in-sample RMSE and BIC."""
-    z = model.fit(series)
+def fit_model(
+    model: CreepModel,
+    series: MeasuredSeries,
+    name: str,
+    warm: Mapping[str, float] | None = None,
+    extra_parameters: int = 0,
+) -> Fit:
+    """Fit on all data and report in-sample RMSE and BIC (``extra_parameters``: fitted
+    outside the least squares, e.g. delays)."""
+    z = model.fit(series, warm=warm)
     pred = model.predict(z, series)
     r = pred - series.adhesion
     law, eff = model.split(z)
-    return Fit(
-        name,
-        law,
-        eff,
-        pred,
-        float(np.sqrt(np.mean(r * r))),
-        _bic(r, model.n_parameters),
-        model.n_parameters,
-    )
+    k = model.n_parameters + extra_parameters
+    rmse = float(np.sqrt(np.mean(r * r)))
+    return Fit(name, law[0], eff, pred, rmse, _bic(r, k), k, tuple(law))
 
 
 def blocked_cv_rmse(
     model: CreepModel, series: MeasuredSeries, start: Array, folds: int = CV_FOLDS
 ) -> float:
-    """Held-out RMSE [-]: each contiguous block predicted by a fit on the others."""
-    edges = np.linspace(0, len(series), folds + 1).astype(int)
+    """Held-out RMSE [-]: each contiguous block predicted by a fit on the others. With
+    several surface segments, fold k holds out the k-th block of every segment (each
+    segment's law keeps data to be fitted on)."""
+    segment = series.segment
+    fold = np.empty(len(series), int)
+    for k in range(series.n_segments):
+        idx = np.flatnonzero(segment == k)
+        fold[idx] = np.minimum((np.arange(idx.size) * folds) // max(idx.size, 1), folds - 1)
     squared = 0.0
-    for lo, hi in itertools.pairwise(edges):
-        held = np.zeros(len(series), bool)
-        held[lo:hi] = True
+    for f in range(folds):
+        held = fold == f
         z = model.fit(series, mask=~held, start=start)
         r = (model.predict(z, series) - series.adhesion)[held]
         squared += float(r @ r)
@@ -216,7 +265,8 @@ def blocked_cv_rmse(
 
 @dataclass
 class CandidateScore:
-    """How one candidate did: held-out and in-sample RMSE [-], BIC, fitted parameters."""
+    """How one model did: held-out and in-sample RMSE [-], BIC, fitted parameters (of the
+    effect added; ``fit`` holds all), and the series it was measured on."""
 
     effect: str
     cv_rmse: float
@@ -225,115 +275,82 @@ class CandidateScore:
     parameters: dict[str, float]
     fit: Fit | None = field(default=None, repr=False)
     series: MeasuredSeries | None = field(default=None, repr=False)
+    effects: tuple[str, ...] = ()
+    """Every effect of the model, in the order added (the last one is ``effect``)."""
+    delays: dict[str, float] = field(default_factory=dict)
+    """Stamping delays [s] the series was measured with."""
 
 
 @dataclass
 class Analysis:
-    """The outcome: the chosen effect and every candidate's score."""
+    """The outcome: the effects chosen in order, every step's score and candidates."""
 
     law: str
     curve: CreepCurve
     base: CandidateScore
     candidates: dict[str, CandidateScore]
     effect: str
+    steps: list[CandidateScore] = field(default_factory=list)
+    """The model after each effect added, in order (empty: ``none``)."""
+    rounds: list[dict[str, CandidateScore]] = field(default_factory=list)
+    """Every candidate's score in each round of the forward selection."""
+    surface_changes: tuple[float, ...] = ()
+    """Stamps [s] (header.stamp's clock) where the surface changed: the segments' edges."""
 
     @property
     def chosen(self) -> CandidateScore:
-        return self.base if self.effect == "none" else self.candidates[self.effect]
+        return self.steps[-1] if self.steps else self.base
+
+    @property
+    def effects(self) -> tuple[str, ...]:
+        return tuple(s.effect for s in self.steps)
 
     def base_prediction(self, series: MeasuredSeries) -> Array:
         """The base model's mu [-] at the measurements of ``series``."""
         assert self.base.fit is not None
-        return CreepModel(self.curve).predict(self.base.fit.law_u, series)
+        model = CreepModel(self.curve, n_segments=series.n_segments)
+        z = np.concatenate(self.base.fit.segment_law_u or (self.base.fit.law_u,))
+        return model.predict(z, series)
 
 
 def score_candidate(
-    curve: CreepCurve, series: MeasuredSeries, effect: Effect | None, name: str
+    curve: CreepCurve,
+    series: MeasuredSeries,
+    effect: Effect | Sequence[Effect] | None,
+    name: str,
+    *,
+    warm: Mapping[str, float] | None = None,
+    extra_parameters: int = 0,
 ) -> CandidateScore:
-    model = CreepModel(curve, effect)
-    fit = fit_model(model, series, name)
+    """Fit ``effect`` (or several, the last one new) with the law per segment, and its
+    held-out error."""
+    model = CreepModel(curve, effect, n_segments=series.n_segments)
+    fit = fit_model(model, series, name, warm, extra_parameters)
     start = np.concatenate(
         [
-            fit.law_u,
+            *fit.segment_law_u,
             [p.to_unbounded(fit.effect_parameters[p.name]) for p in model.effect_parameters],
         ]
     )
     cv = blocked_cv_rmse(model, series, start)
-    return CandidateScore(name, cv, fit.rmse, fit.bic, fit.effect_parameters, fit, series)
+    own = model.effect.parameters if model.effect is not None and name != "none" else ()
+    params = {p.name: fit.effect_parameters[p.name] for p in own}
+    names = tuple(e.name for e in model.effects)
+    return CandidateScore(name, cv, fit.rmse, fit.bic, params, fit, series, names)
 
 
-def score_sensor_delay(
-    curve: CreepCurve,
-    samples: Sequence[Sample],
-    rig: RigParameters,
-    config: EstimatorConfig,
-    axle: str,
-) -> CandidateScore:
-    """Sensor delay: re-measure with each delay of DELAY_GRID, keep the best in-sample fit;
-    its held-out error refits the law only (the delay counts as one more parameter)."""
-    best: tuple[float, float, MeasuredSeries, Fit] | None = None
-    model = CreepModel(curve)
-    for delay in DELAY_GRID:
-        series = measure(samples, rig, config, axle=axle, wheel_speed_delay=float(delay))
-        fit = fit_model(model, series, "sensor_delay")
-        if best is None or fit.rmse < best[0]:
-            best = (fit.rmse, float(delay), series, fit)
-    assert best is not None
-    _, delay, series, fit = best
-    cv = blocked_cv_rmse(model, series, fit.law_u)
-    r = fit.prediction - series.adhesion
-    bic = _bic(r, model.n_parameters + 1)
-    params = {"wheel_speed_delay": delay}
-    return CandidateScore(
-        "sensor_delay",
-        cv,
-        fit.rmse,
-        bic,
-        params,
-        Fit("sensor_delay", fit.law_u, params, fit.prediction, fit.rmse, bic, fit.n_parameters + 1),
-        series,
+def earns(candidate: CandidateScore, current: CandidateScore) -> bool:
+    """The gates: held-out RMSE below CV_MARGIN of the current model's AND BIC lower by
+    BIC_MARGIN."""
+    return (
+        candidate.cv_rmse < CV_MARGIN * current.cv_rmse and candidate.bic < current.bic - BIC_MARGIN
     )
-
-
-def analyze_samples(
-    samples: Sequence[Sample],
-    rig: RigParameters,
-    *,
-    law: str = "polach_exponential",
-    config: EstimatorConfig | None = None,
-    axle: str | None = None,
-    candidates: Sequence[str] | None = None,
-) -> Analysis:
-    """Fit the base model, score every candidate effect, choose one or ``none``."""
-    config = config or EstimatorConfig()
-    axle = axle or rig.axles[0]
-    contact = make_contact(rig, config)
-    # the batch fit separates k_A and k_S reliably: always free here, so that a rig with
-    # Polach's k_S < k_A is not mistaken for one with an effect
-    curve = CreepCurve(law, contact, slip_area_ratio=None)
-    series = measure(samples, rig, config, axle=axle)
-    base = score_candidate(curve, series, None, "none")
-    names = list(EFFECTS) if candidates is None else list(candidates)
-    unknown = [n for n in names if n not in EFFECTS]
-    if unknown:
-        raise ConfigurationError(f"unknown effect(s) {unknown}; known: {', '.join(EFFECTS)}")
-    scores: dict[str, CandidateScore] = {}
-    for name in names:
-        if name == SensorDelay.name:  # an effect on the measurement: re-measure
-            scores[name] = score_sensor_delay(curve, samples, rig, config, axle)
-        else:
-            scores[name] = score_candidate(curve, series, EFFECTS[name], name)
-    return Analysis(law, curve, base, scores, choose_effect(base, scores))
 
 
 def choose_effect(base: CandidateScore, scores: Mapping[str, CandidateScore]) -> str:
     """The candidate with the lowest held-out error among those that earn their
     parameters (CV_MARGIN and BIC_MARGIN), else 'none'."""
-    earning = [
-        s
-        for s in scores.values()
-        if s.cv_rmse < CV_MARGIN * base.cv_rmse and s.bic < base.bic - BIC_MARGIN
-    ]
+    earning = [s for s in scores.values() if earns(s, base)]
     if not earning:
         return "none"
     return min(earning, key=lambda s: s.cv_rmse).effect

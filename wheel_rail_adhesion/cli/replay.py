@@ -42,6 +42,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"output directory (default: {DEFAULT_OUT}/<bag name>)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--auto-effects",
+        action="store_true",
+        help="analyse a rolling window in a worker process and adopt the effects it finds",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -56,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
         law=args.law,
         out_dir=out_dir,
         progress=not args.no_progress,
+        auto_effects=args.auto_effects,
     )
     for warning in summary.warnings:
         print(f"wheel-rail-adhesion: warning: {warning}", file=sys.stderr)

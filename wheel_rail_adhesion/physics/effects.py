@@ -12,8 +12,9 @@ The analyser (:mod:`wheel_rail_adhesion.analysis.fit`) runs an effect over a who
 (``step``). Both use the same equations, so a params file written by ``analyze`` makes the
 online filter run with exactly the effect that was fitted.
 
-A sensor delay is not a change of the prediction but of the measurement itself: it is
-applied where the wheel speed is aligned (``wheel_speed_delay``), see the analyser.
+A sensor delay is not a change of the prediction but of the measurement itself: each
+channel's stamps are shifted before alignment (``wheel_speed_delay``,
+``vehicle_speed_delay``, ``brake_torque_delay``), see the analyser.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from wheel_rail_adhesion.physics.parameters import Parameter
@@ -237,13 +239,12 @@ class Cleaning(Effect):
     )
 
     def series(self, p: Mapping[str, float], d: Drivers) -> tuple[Array, Array]:
-        h = np.empty(len(d.t))
-        state = 1.0
-        power = d.frictional_power
-        dts = np.diff(d.t, prepend=d.t[0])
-        for i, (dt, pw) in enumerate(zip(dts, power, strict=True)):
-            state = self._advance(p, state, float(dt), float(pw))
-            h[i] = state
+        h = _layer(
+            np.ascontiguousarray(d.t, dtype=np.float64),
+            np.ascontiguousarray(d.frictional_power, dtype=np.float64),
+            float(p["cleaning_energy"]),
+            float(p["recontamination_time"]),
+        )
         return np.zeros(len(d.t)), 1.0 + p["cleaning_gain"] * (1.0 - h)
 
     def driver_signal(self, d: Drivers) -> Array:
@@ -279,14 +280,28 @@ class Cleaning(Effect):
         return h_eq + (h - h_eq) * math.exp(-rate * dt)
 
 
+DELAY_LIMIT = 0.3
+"""Largest stamping delay a params file may give a channel [s]."""
+
+
 class SensorDelay(Effect):
-    """The wheel-speed channel lags the others by d [s]: its stamps describe t - d. Applied
-    to the samples before alignment (key ``wheel_speed_delay``), not to the prediction."""
+    """Channels stamped late: a message of channel c stamped t shows the value at t - d_c
+    [s]. Applied to the samples' stamps before alignment (keys ``wheel_speed_delay``,
+    ``vehicle_speed_delay``, ``brake_torque_delay``), not to the prediction. Only the lags
+    between channels are identifiable (a common lag shifts every estimate in time and
+    changes no measured pair), so the analyser pins the vehicle speed's at 0."""
 
     name = "sensor_delay"
     changes_prediction = False
     driver = "time [s]"
-    parameters = (Parameter("wheel_speed_delay", "s", 0.0, -0.1, 0.1, "lag of wheel speed"),)
+    parameters = tuple(
+        Parameter(f"{channel}_delay", "s", 0.0, -DELAY_LIMIT, DELAY_LIMIT, f"lag of {text}")
+        for channel, text in (
+            ("wheel_speed", "wheel speed"),
+            ("vehicle_speed", "vehicle speed"),
+            ("brake_torque", "brake torque"),
+        )
+    )
 
 
 EFFECTS: dict[str, Effect] = {
@@ -300,11 +315,36 @@ EFFECT_KEYS: frozenset[str] = frozenset(key for e in EFFECTS.values() for key in
 
 def _first_order(t: Array, u: Array, tau: float) -> Array:
     """Exact first-order low-pass of a piecewise-constant input u(t) with time constant tau."""
-    y = np.empty(len(t))
+    return _low_pass(
+        np.ascontiguousarray(t, dtype=np.float64), np.ascontiguousarray(u, dtype=np.float64), tau
+    )
+
+
+@njit("float64[::1](float64[::1], float64[::1], float64)", cache=True)
+def _low_pass(t: Array, u: Array, tau: float) -> Array:  # pragma: no cover - compiled
+    """Compiled loop of :func:`_first_order` (the analyser evaluates it at every fit step)."""
+    y = np.empty(t.size)
     state = 0.0
-    dts = np.diff(t, prepend=t[0])
-    for i, (dt, ui) in enumerate(zip(dts, u, strict=True)):
+    for i in range(t.size):
+        dt = t[i] - t[i - 1] if i > 0 else 0.0
         a = math.exp(-dt / tau)
-        state = a * state + (1.0 - a) * float(ui)
+        state = a * state + (1.0 - a) * u[i]
         y[i] = state
     return y
+
+
+@njit("float64[::1](float64[::1], float64[::1], float64, float64)", cache=True)
+def _layer(
+    t: Array, power: Array, energy: float, recontamination: float
+) -> Array:  # pragma: no cover - compiled
+    """Compiled :meth:`Cleaning._advance` over a series from h = 1: the layer h [-] at each
+    time for frictional power [W], E_c [J] and tau_r [s]."""
+    h = np.empty(t.size)
+    state = 1.0
+    for i in range(t.size):
+        dt = t[i] - t[i - 1] if i > 0 else 0.0
+        rate = power[i] / energy + 1.0 / recontamination
+        h_eq = (1.0 / recontamination) / rate
+        state = h_eq + (state - h_eq) * math.exp(-rate * dt)
+        h[i] = state
+    return h

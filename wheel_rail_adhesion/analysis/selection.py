@@ -1,0 +1,154 @@
+"""Forward selection of effects, stamping delays among them, on one recording.
+
+The base model (the law, one per surface segment) is fitted first; then every candidate
+effect of :data:`~wheel_rail_adhesion.physics.effects.EFFECTS` is added to it and scored
+(:func:`~wheel_rail_adhesion.analysis.fit.score_candidate`). The one with the lowest
+held-out error among those that pass the gates (:func:`~wheel_rail_adhesion.analysis.fit.
+earns`: held-out RMSE below CV_MARGIN of the current model's AND BIC lower by BIC_MARGIN)
+joins the model, and the remaining candidates are tried again on top of it, until none
+passes (forward stepwise selection; Hastie, Tibshirani & Friedman 2009, sec. 3.3.2).
+
+The sensor-delay candidate is the recording re-measured through the estimator's path with
+the stamping delays of :mod:`wheel_rail_adhesion.analysis.delays` (vehicle speed pinned at
+0: only the lags between channels are identifiable), the current effects refitted on it;
+its two delays count as parameters in the BIC.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+
+from wheel_rail_adhesion.analysis.delays import DelaySearch, Remeasurement, search_delays
+from wheel_rail_adhesion.analysis.fit import (
+    MIN_CREEPAGE,
+    Analysis,
+    CandidateScore,
+    MeasuredSeries,
+    earns,
+    measure,
+    score_candidate,
+)
+from wheel_rail_adhesion.analysis.segments import find_surface_changes
+from wheel_rail_adhesion.config.rig_sheet import RigParameters
+from wheel_rail_adhesion.errors import ConfigurationError
+from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
+from wheel_rail_adhesion.estimation.estimator import EstimatorConfig, make_contact
+from wheel_rail_adhesion.estimation.samples import Sample
+from wheel_rail_adhesion.physics.effects import EFFECTS, SensorDelay
+
+MIN_DELAY = 0.002
+"""Delays found below this on every channel [s] are no candidate (the search's grid)."""
+DELAY_PARAMETERS = 2
+"""Free delays of the sensor-delay candidate: wheel speed and brake torque (the vehicle
+speed's is pinned at 0: only relative lags are identifiable)."""
+
+
+def find_delays(
+    samples: Sequence[Sample], rig: RigParameters, config: EstimatorConfig, series: MeasuredSeries
+) -> DelaySearch:
+    """The stamping delays that put the pairs of ``series`` on one curve."""
+    remeasure = Remeasurement(samples, rig, series.axle, derivative_window=config.derivative_window)
+    return search_delays(remeasure, series.t, min_creepage=MIN_CREEPAGE)
+
+
+def analyze_samples(
+    samples: Sequence[Sample],
+    rig: RigParameters,
+    *,
+    law: str = "polach_exponential",
+    config: EstimatorConfig | None = None,
+    axle: str | None = None,
+    candidates: Sequence[str] | None = None,
+    series: MeasuredSeries | None = None,
+) -> Analysis:
+    """Fit the base model (split where the surface changed), then add effects by forward
+    selection until none passes the gates. ``series``: measured pairs given directly (the
+    live analysis; no delays are then searched)."""
+    config = config or EstimatorConfig()
+    axle = axle or rig.axles[0]
+    names = list(EFFECTS) if candidates is None else list(candidates)
+    unknown = [n for n in names if n not in EFFECTS]
+    if unknown:
+        raise ConfigurationError(f"unknown effect(s) {unknown}; known: {', '.join(EFFECTS)}")
+    contact = make_contact(rig, config)
+    # the batch fit separates k_A and k_S reliably: always free here, so that a rig with
+    # Polach's k_S < k_A is not mistaken for one with an effect
+    curve = CreepCurve(law, contact, slip_area_ratio=None)
+    if series is None:
+        series = measure(samples, rig, config, axle=axle)
+    else:
+        names = [n for n in names if EFFECTS[n].changes_prediction]
+    series = replace(series, changes=find_surface_changes(curve, series))
+    base = score_candidate(curve, series, None, "none")
+    delay_search = find_delays(samples, rig, config, series) if SensorDelay.name in names else None
+    current, chosen, rounds = base, [], []
+    while True:
+        scores = _round(curve, samples, rig, config, current, chosen, names, delay_search)
+        if not scores:
+            break
+        rounds.append(scores)
+        earning = [s for s in scores.values() if earns(s, current)]
+        if not earning:
+            break
+        current = min(earning, key=lambda s: s.cv_rmse)
+        chosen.append(current)
+    first = rounds[0] if rounds else {}
+    return Analysis(
+        law,
+        curve,
+        base,
+        first,
+        chosen[0].effect if chosen else "none",
+        chosen,
+        rounds,
+        series.changes,
+    )
+
+
+def _round(
+    curve: CreepCurve,
+    samples: Sequence[Sample],
+    rig: RigParameters,
+    config: EstimatorConfig,
+    current: CandidateScore,
+    chosen: Sequence[CandidateScore],
+    names: Sequence[str],
+    delay_search: DelaySearch | None,
+) -> dict[str, CandidateScore]:
+    """Every remaining candidate added to the current model, scored."""
+    assert current.series is not None and current.fit is not None
+    series = current.series
+    have = [s.effect for s in chosen]
+    effects = [EFFECTS[n] for n in have if EFFECTS[n].changes_prediction]
+    warm = current.fit.effect_parameters
+    extra = DELAY_PARAMETERS if SensorDelay.name in have else 0
+    scores: dict[str, CandidateScore] = {}
+    for name in names:
+        if name in have:
+            continue
+        if name != SensorDelay.name:
+            score = score_candidate(
+                curve, series, [*effects, EFFECTS[name]], name, warm=warm, extra_parameters=extra
+            )
+            score.delays = current.delays
+            scores[name] = score
+            continue
+        assert delay_search is not None
+        delays = delay_search.delays
+        if max(abs(d) for d in delays.values()) < MIN_DELAY:  # within the grid of zero:
+            if have:  # scored in the first round already, it cannot earn later
+                continue
+            remeasured = series  # the same pairs, scored with the delays' parameters
+        else:
+            remeasured = replace(
+                measure(samples, rig, config, axle=series.axle, delays=delays),
+                changes=series.changes,
+            )
+        score = score_candidate(
+            curve, remeasured, effects, name, warm=warm, extra_parameters=DELAY_PARAMETERS
+        )
+        score.parameters, score.delays = dict(delays), dict(delays)
+        score.effects = (*have, name)
+        scores[name] = score
+    return scores
