@@ -387,3 +387,13 @@ def test_contract_and_errors_import_only_the_standard_library() -> None:
             and not n.startswith(f"{PACKAGE}.")
         }
         assert not outside, (name, outside)
+
+
+def test_node_reference_page_is_generated_from_the_code() -> None:
+    """docs/adhesion_estimator_node.md is what docs/node_reference.py writes from the key
+    table, the contract and the node (run the script after changing any of them)."""
+    script = runpy.run_path(str(REPO / "docs" / "node_reference.py"))
+    text = (REPO / "docs" / "adhesion_estimator_node.md").read_text(encoding="utf-8")
+    assert text == script["page"](), "run .venv/bin/python docs/node_reference.py"
+    for key in (*config_keys_module.RIG_KEY_DESCRIPTIONS, *config_keys_module.ESTIMATOR_KEYS):
+        assert f"| `{key.name}` |" in text
