@@ -199,7 +199,7 @@ def start_node(probe: Probe, tmp_path: Path) -> Iterator[Callable[..., Estimator
                 all(p.get_subscription_count() >= 1 for p in probe.publishers.values())
                 or process.poll() is not None
             ),
-            timeout=20,
+            timeout=90,  # the node imports numpy, scipy, numba first (slow on a loaded VM)
             what="the node's input subscriptions",
         )
         assert process.poll() is None, log.read_text()

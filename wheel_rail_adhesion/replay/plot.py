@@ -69,6 +69,11 @@ def plot_replay(
         )
     ax_s.set_ylabel("creepage s [-]")
     ax_s.set_title(title)
+    if not starts:  # nothing to draw: say so instead of empty legends
+        for ax in (ax_s, ax_mu, ax_curve):
+            ax.text(0.5, 0.5, "no estimates", ha="center", va="center", transform=ax.transAxes)
+        fig.savefig(path, dpi=110)
+        return
     ax_s.legend(loc="upper right", fontsize="small")
     ax_mu.set_xlabel(f"time since {t0:.3f} s [s]")
     ax_mu.set_ylabel("adhesion mu [-]")

@@ -301,6 +301,12 @@ def replay(
         detail = ", ".join(f"{n} x {why}" for why, n in sorted(recording.skipped.items()))
         warnings.append(f"skipped {recording.skipped_total} unusable message(s): {detail}")
     stamps = (samples[0].stamp, samples[-1].stamp) if samples else (0.0, 0.0)
+    if not estimator.counters["estimates"]:
+        warnings.append(
+            f"no estimates: {len(samples)} samples over {stamps[1] - stamps[0]:.3f} s of data; "
+            f"an estimate needs at least {config.derivative_window:g} s of all three inputs "
+            f"with the vehicle speed above min_vehicle_speed = {config.min_vehicle_speed:g} m/s"
+        )
     summary = ReplaySummary(
         bag=bag,
         out_dir=out_dir,

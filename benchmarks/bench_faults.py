@@ -1,0 +1,235 @@
+"""Benchmark of the reliability targets of issue 17 that take too long for the tests.
+
+1. Dead-sensor soak (target: memory growth <= TARGET_GROWTH per hour of data): the
+   estimator in process, a 2-axle rig whose second wheel-speed sensor is dead while vehicle
+   speed (100 Hz), both brake torques and the first wheel speed (200 Hz) run on, for
+   ``--hours`` of data time; memory by tracemalloc, from the end of the first tenth.
+2. 16 axles through a stall (target: 0 outputs lost): the node as its own process with
+   16 axles and reliable inputs, the recording published at real time as 16-axle messages
+   (bench_node's driver); this process's subscription stalls for STALL seconds once in
+   the middle (a VM or consumer stall); every estimate the in-process estimator makes from
+   the same messages must arrive.
+3. 8 axles, reliable input QoS (targets: p99 latency <= TARGET_P99_8, no "stale" or
+   "no ... input" ERROR on /diagnostics while every sensor runs).
+
+    .venv/bin/python benchmarks/bench_faults.py [--hours 1] [--seconds 10] [--skip-node]
+
+Prints the figures; exits 1 when a target is missed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import bench_node
+
+TARGET_GROWTH = 1.0e6  # [bytes per hour of data]
+TARGET_P99_8 = 0.050  # [s]
+STALL = 0.3  # [s]
+
+
+def dead_sensor_soak(hours: float) -> float:
+    """Memory growth [bytes per hour of data] with one dead wheel-speed sensor."""
+    from wheel_rail_adhesion.config.rig_sheet import RigParameters
+    from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
+    from wheel_rail_adhesion.estimation.samples import (
+        BRAKE_TORQUE,
+        VEHICLE_SPEED,
+        WHEEL_SPEED,
+        Sample,
+    )
+
+    rig = RigParameters(0.46, 220.0, 63765.0, 2, 0.0065, 0.0055, ("a1", "a2"))
+    estimator = AdhesionEstimator(rig)
+    rng = np.random.default_rng(0)
+    steps = int(hours * 3600 * 200)
+    noise = rng.normal(size=(4096, 3))
+    before = 0
+    started = time.perf_counter()
+    for k in range(steps):
+        t = k / 200.0
+        n = noise[k % 4096]
+        if k == steps // 10:
+            tracemalloc.start()
+            before = tracemalloc.get_traced_memory()[0]
+        if k % 2 == 0:
+            estimator.add(Sample(t + 0.0003, VEHICLE_SPEED, None, 33.0 + 0.003 * n[0]))
+        creep = 0.004 * (1.0 + np.sin(0.5 * t))  # a slow braking cycle on axle a1
+        estimator.add(
+            Sample(t + 0.0001, WHEEL_SPEED, "a1", 33.0 * (1 - creep) / 0.46 + 0.01 * n[1])
+        )
+        estimator.add(Sample(t + 0.0002, BRAKE_TORQUE, "a1", 12000.0 * creep / 0.008 + 100 * n[2]))
+        estimator.add(Sample(t + 0.0002, BRAKE_TORQUE, "a2", 5000.0 + 100 * n[2]))
+    growth = tracemalloc.get_traced_memory()[0] - before
+    tracemalloc.stop()
+    per_hour = growth / (0.9 * hours)
+    print(
+        f"dead-sensor soak: {hours:g} h of data in {time.perf_counter() - started:.0f} s; "
+        f"memory growth {growth / 1e6:.3f} MB = {per_hour / 1e6:.3f} MB/h "
+        f"(target <= {TARGET_GROWTH / 1e6:g}); counters {dict(estimator.counters)}"
+    )
+    return per_hour
+
+
+class _StallingReceiver:
+    """Counts adhesion_limit messages; stalls once for STALL seconds at ``stall_at``."""
+
+    def __init__(self, stall_at: int) -> None:
+        self.keys: set[tuple[str, int]] = set()
+        self.stall_at = stall_at
+        self.stalled = False
+        self.lock = threading.Lock()
+
+    def __call__(self, msg: object) -> None:
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec  # type: ignore[attr-defined]
+        with self.lock:
+            self.keys.add((msg.header.frame_id, stamp))  # type: ignore[attr-defined]
+            count = len(self.keys)
+        if not self.stalled and count >= self.stall_at:
+            self.stalled = True
+            time.sleep(STALL)
+
+
+def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, float]:
+    """The node with ``axles`` axles and reliable inputs fed ``seconds`` of the recording
+    at real time: estimates expected, received, p99 latency [s], false stale errors."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import TwistStamped, Vector3Stamped
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState
+
+    from wheel_rail_adhesion.bag.diagnostics import level_name
+    from wheel_rail_adhesion.config.rig_sheet import params_file_text
+
+    bench_node.AXLES = [f"wheelset_{i}" for i in range(1, axles + 1)]
+    messages = bench_node.input_messages(seconds)
+    completes = bench_node.completing_inputs(messages)
+    receiver = _StallingReceiver(len(completes) // 2 if stall else 1 << 60)
+    published = np.full(len(messages), np.nan)
+    arrival: dict[tuple[str, int], float] = {}
+    false_errors: list[str] = []
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="bench_faults_") as tmp:
+        params_file = Path(tmp) / "node.yaml"
+        params_file.write_text(params_file_text(bench_node.node_params()))
+        process = subprocess.Popen(
+            bench_node.node_command(params_file), cwd=tmp, stdout=subprocess.DEVNULL
+        )
+        rclpy.init()
+        node = rclpy.create_node("bench_faults_driver")
+        qos = QoSProfile(
+            depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST
+        )
+        types = {"wheel_speed": JointState, "vehicle_speed": TwistStamped}
+        types["brake_torque"] = JointState
+        pubs = {c: node.create_publisher(t, c, qos) for c, t in types.items()}
+
+        def on_limit(msg: Vector3Stamped) -> None:
+            key = (
+                msg.header.frame_id,
+                msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec,
+            )
+            arrival.setdefault(key, time.perf_counter())
+            receiver(msg)
+
+        def on_diagnostics(msg: DiagnosticArray) -> None:
+            for s in msg.status:
+                if level_name(s.level) == "ERROR" and ("stale" in s.message or "no " in s.message):
+                    false_errors.append(s.message)
+
+        sub = node.create_subscription(Vector3Stamped, "adhesion_limit", on_limit, qos)
+        node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, qos)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        stop = threading.Event()
+        spinner = threading.Thread(
+            target=lambda: [executor.spin_once(timeout_sec=0.05) for _ in iter(stop.is_set, True)],
+            daemon=True,
+        )
+        spinner.start()
+        try:
+            deadline = time.monotonic() + 120
+            while any(p.get_subscription_count() == 0 for p in pubs.values()) or (
+                sub.get_publisher_count() == 0
+            ):
+                if time.monotonic() > deadline or process.poll() is not None:
+                    raise SystemExit("bench: the node never connected")
+                time.sleep(0.05)
+            time.sleep(1.0)
+            start, t0 = time.perf_counter(), messages[0][0]
+            for index, (stamp, channel, msg) in enumerate(messages):
+                delay = start + (stamp - t0) - time.perf_counter()
+                if delay > 0:
+                    time.sleep(delay)
+                published[index] = time.perf_counter()
+                pubs[channel].publish(msg)
+            settle = time.monotonic() + 15.0
+            while len(receiver.keys) < len(completes) and time.monotonic() < settle:
+                time.sleep(0.05)
+            errors_while_running = list(false_errors)
+        finally:
+            stop.set()
+            spinner.join()
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.try_shutdown()
+            process.terminate()
+            process.wait(timeout=20)
+    latencies = np.array(
+        [at - published[completes[k]] for k, at in arrival.items() if k in completes]
+    )
+    return {
+        "expected": len(completes),
+        "received": len(receiver.keys & set(completes)),
+        "p99": float(np.percentile(latencies, 99)) if latencies.size else float("nan"),
+        "false_stale": len(errors_while_running),
+        "first_error": errors_while_running[0] if errors_while_running else "",
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--hours", type=float, default=1.0, help="data time of the soak [h]")
+    parser.add_argument("--seconds", type=float, default=10.0, help="recording span [s]")
+    parser.add_argument("--skip-soak", action="store_true")
+    parser.add_argument("--skip-node", action="store_true")
+    args = parser.parse_args()
+    missed = []
+    if not args.skip_soak and dead_sensor_soak(args.hours) > TARGET_GROWTH:
+        missed.append("dead-sensor memory")
+    if not args.skip_node:
+        sixteen = node_run(16, args.seconds, stall=True)
+        lost = sixteen["expected"] - sixteen["received"]
+        print(f"16 axles, {STALL * 1e3:.0f} ms stall: {lost} of {sixteen['expected']} lost")
+        if lost:
+            missed.append("16-axle loss")
+        eight = node_run(8, args.seconds, stall=False)
+        print(
+            f"8 axles, reliable inputs: p99 {eight['p99'] * 1e3:.1f} ms (target <= "
+            f"{TARGET_P99_8 * 1e3:.0f}), {eight['false_stale']} stale/silent ERROR report(s) "
+            f"{eight['first_error'][:120]}"
+        )
+        if eight["p99"] > TARGET_P99_8:
+            missed.append("8-axle p99")
+        if eight["false_stale"]:
+            missed.append("8-axle false stale")
+    if missed:
+        print(f"missed: {', '.join(missed)}")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
