@@ -117,9 +117,8 @@ class Remeasurement:
         acc = np.interp(t + wheel_delay, g, self.acceleration)
         speed = np.interp(t, g, self.speed)
         torque = np.interp(t + torque_delay, g, self.torque)
-        return creepage(speed, omega, self.wheelset.wheel_radius), self.wheelset.adhesion(
-            torque, acc
-        )
+        s = np.asarray(creepage(speed, omega, self.wheelset.wheel_radius), dtype=float)
+        return s, np.asarray(self.wheelset.adhesion(torque, acc), dtype=float)
 
 
 def roughness(s: Array, mu: Array) -> Array:
@@ -140,7 +139,7 @@ def _scores(remeasure: Remeasurement, t: Array, wheel: Array, torque: Array) -> 
     for i, dw in enumerate(wheel):
         omega = np.interp(t + dw, g, remeasure.omega)
         inertial = ws.wheel_inertia * np.interp(t + dw, g, remeasure.acceleration)
-        s = creepage(speed, omega, ws.wheel_radius)
+        s = np.asarray(creepage(speed, omega, ws.wheel_radius), dtype=float)
         out[i] = roughness(s, (torques + inertial) / ws.torque_per_adhesion)
     return out
 

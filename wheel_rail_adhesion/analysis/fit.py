@@ -100,9 +100,15 @@ def measure(
         wanted["wheel_speed_delay"] = wheel_speed_delay
     # the plain measurement, or shifted by the candidate delays: effects fitted earlier
     # (a model.yaml as --params) must not bias what the analyser fits anew
+    plain = replace(config, effect=NO_EFFECT, effects=(), effect_parameters={})
     estimator = AdhesionEstimator(
         rig,
-        replace(config, effect=NO_EFFECT, effects=(), effect_parameters={}, **wanted),
+        replace(
+            plain,
+            wheel_speed_delay=wanted["wheel_speed_delay"],
+            vehicle_speed_delay=wanted["vehicle_speed_delay"],
+            brake_torque_delay=wanted["brake_torque_delay"],
+        ),
     )
     pairs = [m for m in estimator.measurements(samples, axle) if abs(m.creepage) >= MIN_CREEPAGE]
     if len(pairs) < 4 * CV_FOLDS:
@@ -113,7 +119,13 @@ def measure(
     cols = np.array(
         [(m.stamp, m.vehicle_speed, m.creepage, m.adhesion, m.adhesion_var) for m in pairs]
     )
-    return MeasuredSeries(axle, *cols.T, normal_load=rig.normal_load)
+    return series_of(axle, cols, rig.normal_load)
+
+
+def series_of(axle: str, rows: Array, normal_load: float) -> MeasuredSeries:
+    """A series from rows (t [s], V [m/s], s [-], mu [-], var(mu) [-^2])."""
+    t, v, s, mu, var = (np.ascontiguousarray(c) for c in rows.T)
+    return MeasuredSeries(axle, t, v, s, mu, var, normal_load)
 
 
 @dataclass(frozen=True)

@@ -60,7 +60,7 @@ def analyse_window(
 ) -> Adoption | None:
     """The worker's task: forward selection on the pairs ``columns`` (rows t [s], V [m/s],
     s [-], mu [-], var [-^2]); an Adoption of the effects that passed, else None."""
-    from wheel_rail_adhesion.analysis.fit import MIN_CREEPAGE, MeasuredSeries
+    from wheel_rail_adhesion.analysis.fit import MIN_CREEPAGE, series_of
     from wheel_rail_adhesion.analysis.report import all_parameters, model_params
     from wheel_rail_adhesion.analysis.selection import analyze_samples
     from wheel_rail_adhesion.physics.effects import EFFECTS, frictional_power
@@ -70,7 +70,7 @@ def analyse_window(
     rows = columns[np.abs(columns[:, 2]) >= MIN_CREEPAGE]
     if len(rows) < MIN_PAIRS:
         return None
-    series = MeasuredSeries(axle, *rows.T, normal_load=rig.normal_load)
+    series = series_of(axle, rows, rig.normal_load)
     law = config.laws[0]
     analysis = analyze_samples([], rig, law=law, config=config, axle=axle, series=series)
     if not analysis.effects:

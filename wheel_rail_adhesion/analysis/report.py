@@ -76,10 +76,12 @@ def run_analysis(
     # in worker processes beside the analysis (the 'before' run needs no analysis)
     pool = ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) if truth else None
     try:
-        before = pool.submit(limit_figures, samples, rig, config, truth) if pool else None
+        before = None
+        if pool is not None and truth is not None:
+            before = pool.submit(limit_figures, samples, rig, config, truth)
         analysis = analyze_samples(samples, rig, law=law, config=config)
-        params = rig.to_params() | config.to_params()
-        write_report(analysis, out_dir, params=params, truth=truth)
+        values = rig.to_params() | config.to_params()
+        write_report(analysis, out_dir, params=values, truth=truth)
         if pool is not None and before is not None and truth is not None:
             model = EstimatorConfig.from_params(load_params_file(Path(out_dir) / "model.yaml"))
             after = pool.submit(limit_figures, samples, rig, model, truth)

@@ -82,7 +82,9 @@ def analyze_samples(
     series = replace(series, changes=find_surface_changes(curve, series))
     base = score_candidate(curve, series, None, "none")
     delay_search = find_delays(samples, rig, config, series) if SensorDelay.name in names else None
-    current, chosen, rounds = base, [], []
+    current = base
+    chosen: list[CandidateScore] = []
+    rounds: list[dict[str, CandidateScore]] = []
     while True:
         scores = _round(curve, samples, rig, config, current, chosen, names, delay_search)
         if not scores:
