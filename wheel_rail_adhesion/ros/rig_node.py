@@ -3,18 +3,22 @@ in real time, publishing the contract's topics and taking a torque command.
 
     wsp_rig --ros-args -p scenario:=braking_200kmh -p wet:=true -p effects:=true
 
-Every ``1/sensor_rate`` of the node clock it integrates the plant
-(:class:`~wheel_rail_adhesion.sim.closed_loop.LoopPlant`) in steps of at most
-``time_step`` and publishes ``wheel_speed`` and ``brake_torque``
+Every tick of a ``1/sensor_rate`` timer it advances the rig's own clock by one sample
+period, integrates the plant (:class:`~wheel_rail_adhesion.sim.closed_loop.LoopPlant`) over
+it in steps of at most ``time_step`` and publishes ``wheel_speed`` and ``brake_torque``
 (``sensor_msgs/JointState``, velocity [rad/s] / effort [N m] for the axle) and, every
 second period, ``vehicle_speed`` (``geometry_msgs/TwistStamped``, ``twist.linear.x`` [m/s]),
-stamped with the node clock, with the sensor noise and quantisation of
+stamped with the rig's clock (node clock at the start plus rig time), with the sensor
+noise and quantisation of
 :class:`~wheel_rail_adhesion.sim.sensors.SensorSuite` (the bag contract's), and the
 ``sensor_delay`` effect as a later stamp. The demand arrives on ``brake_torque_command``
 (``sensor_msgs/JointState``, effort [N m] for the axle, positive retards). When the run
-reaches its end speed the node stops the plant and logs the distance run. A tick that
-comes late (a starved process) publishes every sample due since the last one, each stamped
-with its own time, as a buffering sensor delivers them.
+reaches its end speed the node stops the plant and logs the distance run. A starved
+process (a late tick) slows the rig's clock down instead of integrating a burst with a
+stale demand: the loop stays closed in rig time, which then runs behind the wall clock.
+Once a controller has answered (its command stamped with the wheel-speed stamp it acts
+on), the rig waits up to ``max_wait_ticks`` ticks for the answer to each sample before it
+advances: the loop delay in rig time stays one sample however busy the machine is.
 """
 
 from __future__ import annotations
@@ -31,7 +35,12 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED
+from wheel_rail_adhesion.estimation.samples import (
+    BRAKE_TORQUE,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+    stamp_to_seconds,
+)
 from wheel_rail_adhesion.ros.conversion import joint_state_message, twist_message
 from wheel_rail_adhesion.sim.closed_loop import DEMO_SCENARIOS, LoopPlant, WetPatches
 from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG
@@ -43,8 +52,6 @@ COMMAND_TOPIC = "brake_torque_command"
 """Topic of the torque demand (``sensor_msgs/JointState`` effort [N m], positive retards)."""
 QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=50)
 """Reliable keep-last 50: matches both the estimator's sensor-data and reliable inputs."""
-MAX_BACKLOG = 0.5
-"""Samples further behind the clock than this [s] are skipped, not published in a burst."""
 
 
 class RigNode(Node):
@@ -82,7 +89,12 @@ class RigNode(Node):
             JointState, COMMAND_TOPIC, self._on_command, QOS
         )
         self.period = 1.0 / rate
-        self._last = self._next = self._now()
+        self.max_wait = int(self.declare_parameter("max_wait_ticks", 4).value)
+        self.rig_time = 0.0
+        self._start = self._now()
+        self._published = self._start
+        self._answered: float | None = None
+        self._waits = 0
         self._timer = self.create_timer(self.period, self._tick)
         self.get_logger().info(f"rig {scenario.name} ({scenario.mode}), effects {effects}")
 
@@ -90,32 +102,36 @@ class RigNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_command(self, msg: JointState) -> None:
-        """Take the demand for the axle (effort [N m])."""
+        """Take the demand for the axle (effort [N m]) and the wheel-speed stamp it
+        answers (its header.stamp)."""
         for axle, effort in zip(msg.name, msg.effort, strict=False):
             if axle == self.axle and np.isfinite(effort):
                 self.command = float(effort)
+                self._answered = stamp_to_seconds(msg.header.stamp)
 
     def _tick(self) -> None:
-        """Publish every sample due since the last tick, integrating the plant to each."""
-        now = self._now()
-        if now - self._next > MAX_BACKLOG:  # starved for long: skip ahead, do not flood
-            self._next = now
-        while self._next <= now and rclpy.ok():
-            self._advance(self._next)
-            try:
-                self._publish(self._next)
-            except Exception:  # the context went away during shutdown
-                if rclpy.ok():
-                    raise
-                return
-            self._next += self.period
-
-    def _advance(self, time: float) -> None:
-        """Integrate the plant to ``time`` [s] (node clock) in steps of at most time_step."""
-        elapsed, self._last = max(time - self._last, 0.0), time
-        if self.done or elapsed == 0.0:
+        """Advance the rig's clock by one sample period and publish its readings."""
+        if not rclpy.ok():
             return
-        steps = max(1, int(np.ceil(elapsed / self.time_step)))
+        waiting = self._answered is not None and self._answered < self._published - 1e-6
+        if waiting and self._waits < self.max_wait:
+            self._waits += 1  # the controller has not answered the last sample yet
+            return
+        self._waits = 0
+        self._advance(self.period)
+        self.rig_time += self.period
+        self._published = self._start + self.rig_time
+        try:
+            self._publish(self._published)
+        except Exception:  # the context went away during shutdown
+            if rclpy.ok():
+                raise
+
+    def _advance(self, elapsed: float) -> None:
+        """Integrate the plant over ``elapsed`` [s] in steps of at most time_step."""
+        if self.done:
+            return
+        steps = max(1, int(np.ceil(elapsed / self.time_step - 1e-9)))
         for _ in range(steps):
             self.plant.step(self.command, elapsed / steps)
         if self.plant.finished:

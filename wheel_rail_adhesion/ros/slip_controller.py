@@ -9,7 +9,8 @@ axle goes to :class:`~wheel_rail_adhesion.control.slip_target.EstimateGuidedTarg
 (``geometry_msgs/TwistStamped``); on every wheel-speed message it runs
 :class:`~wheel_rail_adhesion.control.creepage_loop.CreepageLoop` with the latest vehicle
 speed and publishes the demand on ``brake_torque_command`` (``sensor_msgs/JointState``,
-effort [N m] for the axle, positive retards the wheel). The declared ``wheel_radius`` [m]
+effort [N m] for the axle, positive retards the wheel; stamped with the wheel-speed stamp
+it answers). The declared ``wheel_radius`` [m]
 and ``wheel_inertia`` [kg m^2] are the rig sheet's; ``axle`` names the wheelset.
 """
 
@@ -30,7 +31,12 @@ from sensor_msgs.msg import JointState
 from wheel_rail_adhesion.bag.messages import ESTIMATE_TOPIC, OUTPUT_TYPES, estimates_from_message
 from wheel_rail_adhesion.control.creepage_loop import CreepageLoop, LoopParameters
 from wheel_rail_adhesion.control.slip_target import EstimateGuidedTarget
-from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED
+from wheel_rail_adhesion.estimation.samples import (
+    BRAKE_TORQUE,
+    VEHICLE_SPEED,
+    WHEEL_SPEED,
+    stamp_to_seconds,
+)
 from wheel_rail_adhesion.ros.conversion import joint_state_message
 from wheel_rail_adhesion.ros.rig_node import COMMAND_TOPIC
 
@@ -110,8 +116,11 @@ class SlipControllerNode(Node):
             torque = self.loop.update(
                 wheel_speed=float(omega), vehicle_speed=self.vehicle_speed, target=self.last_target
             )
-            command = joint_state_message(
-                self._now(), BRAKE_TORQUE, {self.axle: torque}, frame_id=self.axle
+            command = joint_state_message(  # stamped with the sample it answers
+                stamp_to_seconds(msg.header.stamp),
+                BRAKE_TORQUE,
+                {self.axle: torque},
+                frame_id=self.axle,
             )
             self._pub.publish(command)
 
