@@ -148,3 +148,10 @@ EVALUATE_ARGS ?= --part all --subset full --workers 2
 .PHONY: evaluate
 evaluate: $(RUNTIME_STAMP)
 	$(VENV)/bin/wheel-rail-adhesion evaluate --out out/evaluate $(EVALUATE_ARGS) --no-progress
+
+# make wsp-demo: issue 16's closed-loop wheel-slide-protection demo (3 scenarios x 3
+# controllers, a few minutes) into out/wsp_demo: controllers.json and controllers.png, the
+# table and the acceptance check printed; exit status 1 when the acceptance is missed.
+.PHONY: wsp-demo
+wsp-demo: $(RUNTIME_STAMP) $(MSGS_STAMP)
+	$(VENV)/bin/wheel-rail-adhesion wsp-demo --out out/wsp_demo

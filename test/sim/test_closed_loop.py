@@ -16,6 +16,7 @@ from wheel_rail_adhesion.sim.closed_loop import (
     FIXED_CREEPAGE,
     ORACLE,
     LoopPlant,
+    LoopRun,
     LoopScenario,
     WetPatches,
     build_contact,
@@ -111,29 +112,29 @@ def test_unknown_controller_is_refused() -> None:
 
 
 @pytest.fixture(scope="module")
-def short_runs() -> dict[str, object]:
+def short_runs() -> dict[str, LoopRun]:
     """3 s of braking from 200 km/h on dry rail with each controller."""
     return {c: run_loop(DRY_200, c, max_duration=3.0) for c in CONTROLLERS}
 
 
-def test_short_dry_braking_with_each_controller(short_runs: dict[str, object]) -> None:
+def test_short_dry_braking_with_each_controller(short_runs: dict[str, LoopRun]) -> None:
     for controller, run in short_runs.items():
-        m = run.metrics  # type: ignore[attr-defined]
+        m = run.metrics
         assert not m.wheel_lock, controller
         assert m.max_creepage < 0.05, controller
-    oracle = short_runs[ORACLE].metrics.adhesion_utilisation  # type: ignore[attr-defined]
-    fixed = short_runs[FIXED_CREEPAGE].metrics.adhesion_utilisation  # type: ignore[attr-defined]
-    guided = short_runs[ESTIMATOR_GUIDED].metrics.adhesion_utilisation  # type: ignore[attr-defined]
+    oracle = short_runs[ORACLE].metrics.adhesion_utilisation
+    fixed = short_runs[FIXED_CREEPAGE].metrics.adhesion_utilisation
+    guided = short_runs[ESTIMATOR_GUIDED].metrics.adhesion_utilisation
     assert oracle > 0.9
     assert fixed > 0.85
     assert guided > 0.85
-    assert short_runs[ESTIMATOR_GUIDED].counters["estimates"] > 100  # type: ignore[attr-defined]
+    assert short_runs[ESTIMATOR_GUIDED].counters["estimates"] > 100
 
 
 def test_guided_controller_holds_creepage_near_the_estimated_optimum(
-    short_runs: dict[str, object],
+    short_runs: dict[str, LoopRun],
 ) -> None:
-    trace = short_runs[ESTIMATOR_GUIDED].trace  # type: ignore[attr-defined]
+    trace = short_runs[ESTIMATOR_GUIDED].trace
     late = (trace["t"] > 1.5) & np.isfinite(trace["estimate_s_opt"])
     ratio = np.median(trace["s_measured"][late] / trace["estimate_s_opt"][late])
     assert 0.6 < ratio < 1.1
