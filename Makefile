@@ -101,6 +101,8 @@ demo: $(RUNTIME_STAMP) $(MSGS_STAMP)
 
 test: $(DEV_STAMP) $(MSGS_STAMP)
 	$(RUFF) check $(LINT_PATHS)
+	$(RUFF) format --check $(LINT_PATHS)
+	$(PY) -m mypy
 	$(PY) -m pytest -q $(PYTEST_ARGS) || { rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; fi; \
 	  exit $$rc; }

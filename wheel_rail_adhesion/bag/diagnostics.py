@@ -8,6 +8,7 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from wheel_rail_adhesion.bag.messages import (
     DiagnosticArray,
@@ -63,7 +64,7 @@ def diagnostics_message(
     input_errors: Sequence[str] = (),
     input_warnings: Sequence[str] = (),
     surface_changes: Mapping[str, int] | None = None,
-) -> DiagnosticArray:
+) -> Any:
     """``/diagnostics`` at ``stamp`` [s]: one DiagnosticStatus per axle of ``latest``.
 
     Levels: ERROR for a stale input (``stale`` from ``AdhesionEstimator.stale_axles()``, or
@@ -188,7 +189,7 @@ class DiagnosticsReporter:
         stale: Sequence[AxleStatus] = (),
         input_errors: Sequence[str] = (),
         input_warnings: Sequence[str] = (),
-    ) -> DiagnosticArray:
+    ) -> Any:
         """The diagnostics at ``stamp`` [s]; rejections and resets count since the last
         call. ``counters`` merges the estimator's and the caller's own (NODE_ERRORS);
         ``last_rejection`` is the estimator's, ``last_error`` the caller's description of

@@ -112,12 +112,12 @@ _TYPES = _STORE.types
 _Time = _TYPES["builtin_interfaces/msg/Time"]
 _Header = _TYPES["std_msgs/msg/Header"]
 _Vector3 = _TYPES["geometry_msgs/msg/Vector3"]
-Vector3Stamped = _TYPES[LIMIT_TYPE]
+Vector3Stamped: Any = _TYPES[LIMIT_TYPE]
 """Output message classes (rosbags typestore dataclasses, see the module docstring)."""
-DiagnosticArray = _TYPES[DIAGNOSTIC_ARRAY_TYPE]
-DiagnosticStatus = _TYPES["diagnostic_msgs/msg/DiagnosticStatus"]
-KeyValue = _TYPES["diagnostic_msgs/msg/KeyValue"]
-AdhesionEstimateMessage = _TYPES[ESTIMATE_TYPE]
+DiagnosticArray: Any = _TYPES[DIAGNOSTIC_ARRAY_TYPE]
+DiagnosticStatus: Any = _TYPES["diagnostic_msgs/msg/DiagnosticStatus"]
+KeyValue: Any = _TYPES["diagnostic_msgs/msg/KeyValue"]
+AdhesionEstimateMessage: Any = _TYPES[ESTIMATE_TYPE]
 """The typed estimate (``wheel_rail_adhesion_msgs/msg/AdhesionEstimate``)."""
 
 
@@ -156,7 +156,7 @@ def serialize(message: Any) -> bytes:
     return bytes(_STORE.serialize_cdr(message, message.__msgtype__))
 
 
-def limit_message(estimate: AdhesionEstimate) -> Vector3Stamped:
+def limit_message(estimate: AdhesionEstimate) -> Any:
     """The adhesion limit in one :data:`Vector3Stamped`: ``vector.x`` = mu_max [-],
     ``vector.y`` = its std [-], ``vector.z`` = optimal creepage s_opt [-];
     ``header.stamp`` = the estimate's stamp on the sensor clock, ``header.frame_id`` = the
@@ -276,8 +276,8 @@ def _estimate_from_key_values(status: Any) -> AdhesionEstimate:
     typed message): a KeyValue per field, floats written with ``repr``."""
     values = {kv.key: kv.value for kv in status.values}
     try:
-        kwargs = {
-            f.name: _parse(f.type, values[f.name])
+        kwargs: dict[str, Any] = {
+            f.name: _parse(str(f.type), values[f.name])
             for f in _ESTIMATE_FIELDS
             if f.name in values or f.default is MISSING  # newer fields may be absent
         }

@@ -51,10 +51,11 @@ class Truth:
 def load_truth(path: str | Path) -> Truth:
     """Read a truth.csv; ValueError when a required column is missing."""
     data = np.genfromtxt(path, delimiter=",", names=True)
-    missing = [c for c in TRUTH_COLUMNS if c not in (data.dtype.names or ())]
+    names = data.dtype.names or ()
+    missing = [c for c in TRUTH_COLUMNS if c not in names]
     if missing:
         raise RecordingError(f"{path}: truth.csv lacks column(s) {', '.join(missing)}")
-    cols = {name: np.asarray(data[name], dtype=float) for name in data.dtype.names}
+    cols = {name: np.asarray(data[name], dtype=float) for name in names}
     return Truth(cols["t"], cols["s"], cols["mu"], cols["mu_max"], cols["s_opt"], cols)
 
 
@@ -81,7 +82,9 @@ class LimitScores:
     samples_unexcited: int
 
 
-def limit_errors(estimates: Sequence[AdhesionEstimate], truth: Truth) -> tuple[Array, Array]:
+def limit_errors(
+    estimates: Sequence[AdhesionEstimate], truth: Truth
+) -> tuple[Array, NDArray[np.bool_]]:
     """Per estimate: relative error of the limit [-] and whether truth lies within 2 sigma."""
     t = np.array([e.stamp for e in estimates])
     est = np.array([e.adhesion_limit for e in estimates])

@@ -249,7 +249,8 @@ class InputAligner:
             return RejectionReason.NON_FINITE
         if sample.channel != VEHICLE_SPEED and sample.axle not in self._pending:
             return RejectionReason.UNKNOWN_AXLE
-        if sample.channel == WHEEL_SPEED and sample.stamp <= self._last_emitted[sample.axle]:
+        axle = sample.axle
+        if sample.channel == WHEEL_SPEED and axle and sample.stamp <= self._last_emitted[axle]:
             backward = sample.stamp < self.clock - self.backward_jump
             return None if backward else RejectionReason.OUT_OF_ORDER
         return None

@@ -99,8 +99,8 @@ class CreepCurve:
         self,
         u: ArrayLike,
         creepage: ArrayLike,
-        vehicle_speed: ArrayLike,
-        friction_scale: ArrayLike = 1.0,
+        vehicle_speed: float | NDArray[np.float64],
+        friction_scale: float | NDArray[np.float64] = 1.0,
     ) -> Array:
         """mu [-] for parameter rows ``u`` (..., dim) at creepage s, broadcasting together
         (rows (k, 1, dim) against a creepage grid (m,) give (k, m)). ``friction_scale``
@@ -115,7 +115,7 @@ class CreepCurve:
         self,
         u: ArrayLike,
         creepage_abs: NDArray[np.float64],
-        vehicle_speed: ArrayLike,
+        vehicle_speed: float | NDArray[np.float64],
         friction_scale: float | NDArray[np.float64] = 1.0,
     ) -> Array:
         """|mu| [-] at |s| >= 0 given as an array: :meth:`adhesion` without the sign, for
@@ -127,7 +127,7 @@ class CreepCurve:
         self,
         u: ArrayLike,
         creepage_abs: NDArray[np.float64],
-        vehicle_speed: ArrayLike,
+        vehicle_speed: float | NDArray[np.float64],
         friction_scale: float | NDArray[np.float64] = 1.0,
     ) -> tuple[Array, Array, Array]:
         """The arguments of Polach's formula for parameter rows ``u``: the friction f [-]

@@ -271,6 +271,9 @@ def make_contact(rig: RigParameters, config: EstimatorConfig) -> ContactPatch:
 class _Axle:
     """Measurement builder and law bank of one wheelset."""
 
+    _effect_states: list[Any]
+    _effect_stamp: float | None
+
     def __init__(self, name: str, rig: RigParameters, config: EstimatorConfig) -> None:
         self.builder = make_measurement_builder(name, rig, config)
         self.innovations: list[Innovation] | None = None
@@ -310,7 +313,7 @@ class _Axle:
 
     def _reset_effect(self) -> None:
         self._effect_states = [e.initial_state(self.effect_parameters) for e in self.effects]
-        self._effect_stamp: float | None = None
+        self._effect_stamp = None
 
     def reset(self) -> None:
         self.builder.reset()

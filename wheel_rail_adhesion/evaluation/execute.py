@@ -106,7 +106,7 @@ def simulated(
         }
         fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")  # atomic for parallel runs
         with os.fdopen(fd, "wb") as out:
-            np.savez(out, **arrays)
+            np.savez(out, **arrays)  # type: ignore[arg-type]  # numpy's stub: allow_pickle
         os.replace(tmp, path)
     return samples, truth
 

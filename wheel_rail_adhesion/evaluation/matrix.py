@@ -311,8 +311,8 @@ def _design(part: str) -> Iterator[dict[str, object]]:
             "effects": effects,
         }
     for k, (f1, f2) in enumerate(combinations(_FAMILIES, 2)):
-        effects = (_pair_variant(f1, k + shift), _pair_variant(f2, k + shift))
-        wet = "cleaning" in effects or "speed_dependence" in effects
+        pair = (_pair_variant(f1, k + shift), _pair_variant(f2, k + shift))
+        wet = "cleaning" in pair or "speed_dependence" in pair
         yield {
             "surface": "wet" if wet else "dry",
             "test": ("sweep", "sweep", "wsp_cycling")[(k + shift) % 3],
@@ -320,7 +320,7 @@ def _design(part: str) -> Iterator[dict[str, object]]:
             "speed_kmh": speeds[(k + 2 + shift) % 4],
             "slip_area_ratio": SLIP_AREA_RATIOS[(k + 1 + shift) % 2],
             "noise": 1.0,
-            "effects": effects,
+            "effects": pair,
         }
     for k, (surface, speed) in enumerate(product(("dry", "wet"), speeds)):
         yield {

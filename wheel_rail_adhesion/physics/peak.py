@@ -153,7 +153,8 @@ def model_adhesion_limit(
     """
     if isinstance(model, FastSim):
         return _fastsim_limit(model, law, vehicle_speed, **kw)
-    law_b = replace(law, **{p.name: _trailing(getattr(law, p.name)) for p in law.parameters})
+    trailing = {p.name: _trailing(getattr(law, p.name)) for p in law.parameters}
+    law_b = replace(law, **trailing)  # type: ignore[type-var]  # every law is a dataclass
     model_b = replace(model, k_A=_trailing(model.k_A), k_S=_trailing(model.k_S))
     speed_b = _trailing(vehicle_speed)
     return adhesion_limit(lambda s: model_b.adhesion(s, speed_b, law_b), **kw)
@@ -274,13 +275,14 @@ def _fastsim_limit(
     shape = np.broadcast_shapes(speed.shape, *(v.shape for v in values.values()))
     limits = []
     for idx in np.ndindex(*shape):
-        law_i = replace(
-            law, **{k: float(np.broadcast_to(v, shape)[idx]) for k, v in values.items()}
-        )
+        point = {k: float(np.broadcast_to(v, shape)[idx]) for k, v in values.items()}
+        law_i: FrictionLaw = replace(law, **point)  # type: ignore[type-var]  # a dataclass
         speed_i = float(np.broadcast_to(speed, shape)[idx])
-        limits.append(
-            adhesion_limit(lambda s, li=law_i, vi=speed_i: model.adhesion(s, vi, li), **kw)
-        )
+
+        def curve(s: Any, li: FrictionLaw = law_i, vi: float = speed_i) -> Any:
+            return model.adhesion(s, vi, li)
+
+        limits.append(adhesion_limit(curve, **kw))
     fields = ("adhesion_max", "optimal_creepage", "first_peak", "first_peak_creepage", "saturating")
     return AdhesionLimit(
         **{f: np.array([getattr(lim, f) for lim in limits]).reshape(shape) for f in fields}

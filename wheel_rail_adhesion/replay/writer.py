@@ -197,7 +197,8 @@ class BackgroundWriter:
         finally:
             for pipe in (self._process.stdin, self._process.stdout):
                 with contextlib.suppress(OSError):
-                    pipe.close()
+                    if pipe is not None:
+                        pipe.close()
             try:
                 self._process.wait(timeout=30.0)
             except subprocess.TimeoutExpired:
@@ -209,15 +210,19 @@ class BackgroundWriter:
 
     def _send(self, request: tuple[Any, ...]) -> None:
         try:
-            pickle.dump(request, self._process.stdin, protocol=pickle.HIGHEST_PROTOCOL)
-            self._process.stdin.flush()
+            stdin = self._process.stdin
+            assert stdin is not None  # opened with stdin=PIPE
+            pickle.dump(request, stdin, protocol=pickle.HIGHEST_PROTOCOL)
+            stdin.flush()
         except (BrokenPipeError, ConnectionResetError):
             self._receive("error")  # it stopped: read why
 
     def _receive(self, expected: str) -> None:
         """Read the child's answer; raise WriterError on its error (or any surprise)."""
         try:
-            answer = pickle.load(self._process.stdout)
+            stdout = self._process.stdout
+            assert stdout is not None  # opened with stdout=PIPE
+            answer = pickle.load(stdout)
         except (EOFError, OSError, pickle.UnpicklingError):
             self._process.wait()
             reason = f"replay writer process stopped (exit code {self._process.returncode})"

@@ -405,7 +405,7 @@ def _between(
 
 
 def _trace(rows: list[tuple[float, ...]], contact: RigContact) -> dict[str, Array]:
-    names = ("t", "V", "x", "s", "s_measured", "target", "h", "T", "torque")
+    names: tuple[str, ...] = ("t", "V", "x", "s", "s_measured", "target", "h", "T", "torque")
     names += ("estimate_limit", "estimate_s_opt")
     data = np.array(rows, dtype=float)
     trace = {name: data[:, i] for i, name in enumerate(names)}

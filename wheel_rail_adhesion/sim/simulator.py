@@ -223,7 +223,7 @@ def _integrate(config: SimulationConfig, rng: np.random.Generator) -> _History:
     band_area = contact_width * 2.0 * np.pi * roller.radius
     dt = config.time_step
     steps = round(config.duration / dt)
-    t = np.arange(steps + 1) * dt
+    t = np.arange(steps + 1, dtype=float) * dt
     v_ref, a_ref = config.speed.speed(t), config.speed.acceleration(t)
     supply = config.supply.supply(t)
     target, engaged = config.creepage.target(t), config.creepage.active(t)

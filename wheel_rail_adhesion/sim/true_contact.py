@@ -102,7 +102,7 @@ class RigContact:
         s_abs = np.abs(s)
         w = s_abs * v
         theta = self._thermal.friction_factor(temperature)
-        mu = 0.0
+        mu: float | NDArray[np.float64] = 0.0
         if np.any(h < 1.0):
             f_clean = self._clean_law.value(w, v) * theta
             mu = mu + (1.0 - h) * self._clean.adhesion_from_friction(s_abs, f_clean)

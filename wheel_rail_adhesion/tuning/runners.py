@@ -216,7 +216,7 @@ class DaskRunner:
             self._client.submit(function, *args, key=key, pure=True)
             if key is not None
             else self._client.submit(function, *args, pure=False)
-            for args, key in zip(arguments, keys or [None] * len(arguments), strict=True)
+            for args, key in zip(arguments, _keys_or_none(keys, len(arguments)), strict=True)
         ]
         index = {f.key: i for i, f in enumerate(futures)}
         try:
@@ -226,6 +226,11 @@ class DaskRunner:
                 yield index[future.key], result
         finally:
             self._client.cancel([f for f in futures if not f.done()])
+
+
+def _keys_or_none(keys: Sequence[str] | None, n: int) -> Sequence[str | None]:
+    """``keys``, or None for each of ``n`` calls."""
+    return [None] * n if keys is None else keys
 
 
 def scheduler_address(given: str | None) -> str | None:

@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.stats import qmc
 
 from wheel_rail_adhesion.config.keys import ESTIMATOR_KEYS, ConfigKey
@@ -178,8 +179,9 @@ def search_space(
                 f"cannot search {name} on a log scale around {value}; "
                 "start from a value inside its range"
             )
-        low = None if key.minimum is None else (1.0 - key.maximum if complement else key.minimum)
-        high = None if key.maximum is None else (1.0 - key.minimum if complement else key.maximum)
+        low, high = key.minimum, key.maximum
+        if complement:  # bounds of 1 - value
+            low, high = (None if high is None else 1.0 - high), (None if low is None else 1.0 - low)
         lower, upper = x / factor, x * factor
         if low is not None and low > 0:
             lower = max(lower, low)
@@ -250,7 +252,7 @@ def propose(
     *,
     seed: int,
     round_index: int,
-    centre: Sequence[float] | None = None,
+    centre: Sequence[float] | NDArray[np.float64] | None = None,
     width: float = 1.0,
 ) -> list[dict[str, float | int]]:
     """``n`` candidates from a scrambled Sobol sequence (seeded by seed and round) in the
