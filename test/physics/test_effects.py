@@ -97,3 +97,33 @@ def test_only_the_sensor_delay_leaves_the_prediction_alone() -> None:
         "friction_speed_coefficient",
         "friction_reference_speed",
     )
+
+
+def test_several_effects_read_from_params_and_the_older_single_form() -> None:
+    from wheel_rail_adhesion.estimation.estimator import EstimatorConfig
+
+    both = PARAMS["cleaning"] | PARAMS["creepage_offset"]
+    config = EstimatorConfig.from_params({"effects": ["cleaning", "creepage_offset"]} | both)
+    assert config.effects == ("cleaning", "creepage_offset") and config.effect == "cleaning"
+    assert dict(config.effect_parameters) == both
+    again = EstimatorConfig.from_params(config.to_params())
+    assert again.effects == config.effects
+    old = EstimatorConfig.from_params({"effect": "sensor_delay", "wheel_speed_delay": 0.015})
+    assert old.channel_delays["wheel_speed"] == 0.015 and old.effects == ("sensor_delay",)
+    assert EstimatorConfig.from_params({"effects": ["none"]}).effects == ()
+
+
+def test_the_online_filter_steps_every_effect_shifts_add_scales_multiply() -> None:
+    from wheel_rail_adhesion.estimation.estimator import EstimatorConfig, _Axle
+    from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
+    from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG
+
+    names = ("speed_dependence", "creepage_offset")
+    params = PARAMS["speed_dependence"] | PARAMS["creepage_offset"]
+    axle = _Axle(
+        "wheelset_1", BUNDLED_RIG, EstimatorConfig(effects=names, effect_parameters=params)
+    )
+    m = AdhesionMeasurement(0.0, "wheelset_1", 40.0, 0.01, 1e-8, 0.2, 1e-6)
+    shifted, shift, scale = axle._apply_effect(m)
+    assert shift == pytest.approx(-0.004) and shifted.creepage == pytest.approx(0.006)
+    assert scale == pytest.approx(math.exp(-0.01 * (40.0 - 30.0)))
