@@ -32,6 +32,10 @@ JOINT_STATE = "sensor_msgs/msg/JointState"
 TWIST_STAMPED = "geometry_msgs/msg/TwistStamped"
 LIMIT_TYPE = "geometry_msgs/msg/Vector3Stamped"
 DIAGNOSTIC_ARRAY_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
+MSGS_PACKAGE = "wheel_rail_adhesion_msgs"
+"""The interface package of this repository (``interfaces/wheel_rail_adhesion_msgs``)."""
+ESTIMATE_TYPE = f"{MSGS_PACKAGE}/msg/AdhesionEstimate"
+"""The typed estimate message."""
 
 # --- topics -------------------------------------------------------------------------------
 
@@ -54,12 +58,12 @@ LIMIT_TOPIC = "adhesion_limit"
 """The node's limit output (relative): ``vector.x`` = mu_max [-], ``y`` its std [-], ``z`` the
 optimal creepage [-]; ``header.frame_id`` the axle."""
 ESTIMATE_TOPIC = "adhesion_estimate"
-"""The node's full estimate output (relative): one DiagnosticStatus of key/value pairs."""
+"""The node's full estimate output (relative): every field of the estimate, typed."""
 DIAGNOSTICS_TOPIC = "/diagnostics"
 """The ROS-wide diagnostics topic (absolute, as diagnostic_aggregator expects)."""
 OUTPUT_TYPES: Mapping[str, str] = {
     LIMIT_TOPIC: LIMIT_TYPE,
-    ESTIMATE_TOPIC: DIAGNOSTIC_ARRAY_TYPE,
+    ESTIMATE_TOPIC: ESTIMATE_TYPE,
     DIAGNOSTICS_TOPIC: DIAGNOSTIC_ARRAY_TYPE,
 }
 """Message type of each output topic."""

@@ -41,35 +41,20 @@ from rosbags.typesys import get_types_from_msg
 from rosbags.typesys.store import Typestore
 
 from wheel_rail_adhesion.bag.writer import ros2_typestore
+from wheel_rail_adhesion.contract import (  # the output topics and types, re-exported
+    DIAGNOSTIC_ARRAY_TYPE,
+    ESTIMATE_TOPIC,
+    ESTIMATE_TYPE,
+    LIMIT_TOPIC,
+    LIMIT_TYPE,
+    MSGS_PACKAGE,
+)
+from wheel_rail_adhesion.contract import DIAGNOSTICS_TOPIC as DIAGNOSTICS_TOPIC
+from wheel_rail_adhesion.contract import INPUT_TOPICS as INPUT_TOPICS
+from wheel_rail_adhesion.contract import OUTPUT_TYPES as OUTPUT_TYPES
 from wheel_rail_adhesion.errors import MessageError
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
-from wheel_rail_adhesion.estimation.samples import (
-    BRAKE_TORQUE,
-    VEHICLE_SPEED,
-    WHEEL_SPEED,
-    stamp_to_seconds,
-)
-
-LIMIT_TOPIC = "adhesion_limit"
-"""Topic of the :func:`limit_message` outputs (relative: remappable, namespaced)."""
-ESTIMATE_TOPIC = "adhesion_estimate"
-"""Topic of the :func:`estimate_message` outputs (relative)."""
-DIAGNOSTICS_TOPIC = "/diagnostics"
-"""The ROS-wide diagnostics topic (absolute, as diagnostic_aggregator expects)."""
-INPUT_TOPICS: Mapping[str, str] = {c: c for c in (WHEEL_SPEED, VEHICLE_SPEED, BRAKE_TORQUE)}
-"""Input topic of each channel: relative names equal to the channel, so they are remappable."""
-
-MSGS_PACKAGE = "wheel_rail_adhesion_msgs"
-"""The interface package (``interfaces/wheel_rail_adhesion_msgs``)."""
-LIMIT_TYPE = "geometry_msgs/msg/Vector3Stamped"
-ESTIMATE_TYPE = f"{MSGS_PACKAGE}/msg/AdhesionEstimate"
-DIAGNOSTIC_ARRAY_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
-OUTPUT_TYPES: Mapping[str, str] = {
-    LIMIT_TOPIC: LIMIT_TYPE,
-    ESTIMATE_TOPIC: ESTIMATE_TYPE,
-    DIAGNOSTICS_TOPIC: DIAGNOSTIC_ARRAY_TYPE,
-}
-"""Message type (rosbag2 spelling) of each output topic."""
+from wheel_rail_adhesion.estimation.samples import stamp_to_seconds
 
 _NANO = 1_000_000_000
 
