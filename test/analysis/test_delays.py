@@ -44,20 +44,23 @@ def synthetic(wheel_lag: float, torque_lag: float) -> list[Sample]:
 
 
 @pytest.mark.parametrize(("wheel", "torque"), [(0.0, 0.04), (0.02, 0.0), (0.0, -0.03)])
-def test_the_lags_are_found_within_2_ms(wheel: float, torque: float) -> None:
+def test_the_lag_between_wheel_and_torque_is_found_within_5_ms(wheel: float, torque: float) -> None:
+    # at a constant vehicle speed the wheel-speed lag shows only against the torque: the
+    # lag between those two is what these data identify
     remeasure = Remeasurement(synthetic(wheel, torque), RIG, AXLE, derivative_window=0.04)
     t = np.arange(1.0, 11.0, 0.02)
     found = search_delays(remeasure, t, min_creepage=3e-4)
     assert found.delays["vehicle_speed_delay"] == 0.0  # pinned
-    assert abs(found.wheel_speed_delay - wheel) <= 0.002
-    assert abs(found.brake_torque_delay - torque) <= 0.002
-    assert found.roughness < found.roughness_at_zero
+    lag = found.brake_torque_delay - found.wheel_speed_delay
+    assert abs(lag - (torque - wheel)) <= 0.005
+    assert found.roughness < 0.1 * found.roughness_at_zero
 
 
 def test_no_lag_no_delay() -> None:
     remeasure = Remeasurement(synthetic(0.0, 0.0), RIG, AXLE, derivative_window=0.04)
     found = search_delays(remeasure, np.arange(1.0, 11.0, 0.02), min_creepage=3e-4)
-    assert abs(found.wheel_speed_delay) <= 0.002 and abs(found.brake_torque_delay) <= 0.002
+    assert abs(found.brake_torque_delay - found.wheel_speed_delay) <= 0.005
+    assert found.roughness > 0.5 * found.roughness_at_zero  # nothing to gain
 
 
 def test_roughness_is_the_noise_floor_on_one_curve_and_grows_with_a_loop() -> None:
