@@ -97,6 +97,10 @@ def analyse_window(
     return Adoption(axle, float(final.t[-1]), analysis.effects, params, states)
 
 
+def _ready() -> None:
+    """The worker's first task: nothing (it makes the pool start its process)."""
+
+
 class LiveAnalysis:
     """Rolling-window analysis beside a running estimator (see module docstring)."""
 
@@ -122,12 +126,15 @@ class LiveAnalysis:
         }
         context = multiprocessing.get_context(start_method)
         self._executor = ProcessPoolExecutor(max_workers=1, mp_context=context)
-        self._future: Future[Adoption | None] | None = None
+        # the worker process starts now, not at the first submission on the hot path
+        self._future: Future[Adoption | None] | None = self._executor.submit(_ready)
         self._next = dict.fromkeys(rig.axles, -math.inf)
         self.adopted: dict[str, tuple[str, ...]] = dict.fromkeys(rig.axles, ())
         self.analyses = 0
         self.failures = 0
         self.last_error: str | None = None
+        self.log: list[str] = []
+        """One line per adoption: axle, effects, end of the window [s]."""
 
     def observe(self, outputs: Iterable[Output]) -> list[Adoption]:
         """Take the estimator's outputs; return the adoptions ready now (never waits)."""
@@ -151,6 +158,7 @@ class LiveAnalysis:
             self._future = self._executor.submit(
                 analyse_window, self._rig_params, self._config_params, axle, columns
             )
+            self.analyses += 1
         except RuntimeError as err:  # the pool is broken or shut down
             self.failures += 1
             self.last_error = f"{type(err).__name__}: {err}"
@@ -160,7 +168,6 @@ class LiveAnalysis:
         if future is None or not future.done():
             return []
         self._future = None
-        self.analyses += 1
         try:
             result = future.result()
         except Exception as err:  # a failed worker costs the adoption only
@@ -169,6 +176,7 @@ class LiveAnalysis:
             return []
         if result is None or result.effects == self.adopted[result.axle]:
             return []
+        self.log.append(f"{result.axle}: {', '.join(result.effects)} to {result.stamp:.3f} s")
         self.adopted[result.axle] = result.effects
         return [result]
 
