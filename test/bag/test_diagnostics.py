@@ -4,15 +4,24 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
 import pytest
 from conftest import recording_samples, rig_of
+from rclpy.serialization import deserialize_message
+from wheel_rail_adhesion_msgs.msg import AdhesionEstimate as AdhesionEstimateMsg
 
 from wheel_rail_adhesion.bag.diagnostics import (
     NODE_ERRORS,
     REJECTION_REASONS,
     DiagnosticsReporter,
+    diagnostics_message,
     level_name,
+)
+from wheel_rail_adhesion.bag.messages import (
+    estimate_message,
+    estimates_from_message,
+    serialize,
 )
 from wheel_rail_adhesion.contract import (
     BRAKE_TORQUE,
@@ -24,7 +33,10 @@ from wheel_rail_adhesion.contract import (
     RejectionReason,
 )
 from wheel_rail_adhesion.estimation import plausibility
-from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator, EstimatorConfig
+from wheel_rail_adhesion.estimation.estimator import (
+    AdhesionEstimator,
+    EstimatorConfig,
+)
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate, AxleStatus
 from wheel_rail_adhesion.estimation.samples import Sample
 
@@ -129,3 +141,100 @@ def test_every_no_estimate_reason_is_reported(reason: NoEstimateReason) -> None:
     expected = "ERROR" if reason == NoEstimateReason.STALE else "WARN"
     assert level_name(msg.level) == expected
     assert reason in msg.message
+
+
+# --- diagnostics_message and the reporter ---------------------------------------------
+
+
+def statuses(msg: Any) -> dict[str, tuple[str, str, dict[str, str]]]:
+    return {
+        s.hardware_id: (level_name(s.level), s.message, {kv.key: kv.value for kv in s.values})
+        for s in msg.status
+    }
+
+
+ESTIMATE = AdhesionEstimate(
+    stamp=1765500110.123456789,
+    axle="wheelset_1",
+    vehicle_speed=33.3,
+    creepage=0.0123,
+    adhesion=0.31,
+    adhesion_limit=0.3812423281140841,
+    adhesion_limit_std=0.009968497061739665,
+    optimal_creepage=0.007671224919859823,
+    optimal_creepage_std=0.00023603599476051872,
+    friction_law="polach_exponential",
+    law_probability=1.0,
+    status="ok",
+)
+
+
+def test_diagnostics_levels_say_what_is_wrong_per_axle() -> None:
+    latest = {
+        "a": ESTIMATE,
+        "b": replace(ESTIMATE, axle="b", status="not_excited"),
+        "c": AxleStatus(1.0, "c", "standstill"),
+        "d": AxleStatus(1.0, "d", "stale", (BRAKE_TORQUE,)),
+        "e": None,
+    }
+    msg = diagnostics_message(
+        5.0,
+        node_name="adhesion_estimator",
+        latest=latest,
+        counters={"estimates": 10},
+        rejected={},
+        stale=[AxleStatus(5.0, "e", "stale", (WHEEL_SPEED,))],
+    )
+    got = statuses(msg)
+    assert got["a"][0] == "OK" and got["a"][1].startswith("ok: mu_max 0.381")
+    assert got["b"][0] == "WARN" and "not excited" in got["b"][1]
+    assert got["c"][0] == "WARN" and "standstill" in got["c"][1]
+    assert got["d"][0] == "ERROR" and "stale input: brake_torque" in got["d"][1]
+    assert got["e"][0] == "ERROR" and "wheel_speed" in got["e"][1]
+    assert got["a"][2]["estimates"] == "10"
+    assert msg.status[0].name == "adhesion_estimator: a"
+
+
+def test_reporter_reports_rejections_once_since_the_last_report() -> None:
+    reporter = DiagnosticsReporter("adhesion_estimator", ["wheelset_1"])
+    reporter.observe([ESTIMATE])
+    counters = {"estimates": 5, "non_finite": 2, "malformed_message": 1}
+    first = statuses(
+        reporter.report(
+            1.0,
+            counters=counters,
+            last_rejection="non_finite: wheel_speed wheelset_1",
+            last_error="malformed_message: wheel_speed: JointState has 2 name[] but 1 velocity[]",
+        )
+    )["wheelset_1"]
+    assert first[0] == "ERROR"
+    assert "rejected 3 input(s) since last report (1 malformed_message, 2 non_finite)" in first[1]
+    assert "last: non_finite: wheel_speed wheelset_1" in first[1]
+    assert "2 name[] but 1 velocity[]" in first[1]
+    assert first[2]["non_finite"] == "2" and first[2]["rejected_since_last_report"] == "3"
+    second = statuses(reporter.report(2.0, counters=counters))["wheelset_1"]
+    assert second[0] == "OK"
+    third = statuses(reporter.report(3.0, counters=counters | {"resets": 1}))["wheelset_1"]
+    assert third[0] == "WARN" and "reset 1 time" in third[1]
+
+
+def test_input_errors_apply_to_every_axle() -> None:
+    reporter = DiagnosticsReporter("n", ["a", "b"])
+    msg = reporter.report(1.0, counters={}, input_errors=["no wheel_speed input for 2.0 s"])
+    assert {v[0] for v in statuses(msg).values()} == {"ERROR"}
+
+
+def test_a_change_of_surface_is_in_the_estimate_and_warned_once() -> None:
+    changed = replace(ESTIMATE, surface_change=True)
+    msg = deserialize_message(serialize(estimate_message(changed)), AdhesionEstimateMsg)
+    assert msg.surface_change is True
+    assert estimates_from_message(msg) == [changed]
+
+    reporter = DiagnosticsReporter("adhesion_estimator", ["wheelset_1", "wheelset_2"])
+    reporter.observe([changed, replace(ESTIMATE, axle="wheelset_2")])
+    got = statuses(reporter.report(1.0, counters={"surface_changes": 1}))
+    assert got["wheelset_1"][0] == "WARN" and "surface change detected (1x" in got["wheelset_1"][1]
+    assert got["wheelset_1"][2]["surface_changes"] == "1"
+    assert got["wheelset_2"][0] == "OK"
+    reporter.observe([ESTIMATE])
+    assert statuses(reporter.report(2.0, counters={}))["wheelset_1"][0] == "OK"
