@@ -234,3 +234,25 @@ def test_a_clean_run_is_untouched_by_the_gate() -> None:
     assert not any(est.counters[r] for r in (OUT_OF_RANGE, REVERSE_MOTION, IMPLAUSIBLE_RATE))
     assert est.counters[FUTURE_STAMP] == 0
     assert all(math.isfinite(o.adhesion_limit) for o in out if isinstance(o, AdhesionEstimate))
+
+
+def test_stale_axles_across_topics_or_within_the_wheel_speed_topic() -> None:
+    """The node judges a dead wheel-speed sensor against the other axles' wheel speeds (one
+    topic: a delivery lag of that topic is no stale sensor); the replay against every
+    channel (the data clock)."""
+    rig = replace(rig_of(RECORDING), axles=("a1", "a2"))
+    est = AdhesionEstimator(rig)
+    for k in range(200):  # 1 s: a2's wheel speed dies at 0.5 s, a1's lags the others by 0.4 s
+        t = k * 0.005
+        est.add(Sample(t, VEHICLE_SPEED, None, 33.0))
+        est.add(Sample(t, BRAKE_TORQUE, "a1", 100.0))
+        est.add(Sample(t, BRAKE_TORQUE, "a2", 100.0))
+        if t < 0.6:
+            est.add(Sample(t, WHEEL_SPEED, "a1", 70.0))
+            if t < 0.5:
+                est.add(Sample(t, WHEEL_SPEED, "a2", 70.0))
+    assert [s.axle for s in est.stale_axles()] == ["a1", "a2"]
+    assert [s.axle for s in est.stale_axles(across_topics=False)] == []  # 0.1 s apart
+    for k in range(120, 200):
+        est.add(Sample(k * 0.005, WHEEL_SPEED, "a1", 70.0))
+    assert [s.axle for s in est.stale_axles(across_topics=False)] == ["a2"]

@@ -508,9 +508,15 @@ class AdhesionEstimator:
             return ()
         return aligned
 
-    def stale_axles(self) -> list[AxleStatus]:
-        """Axles whose wheel speed has stopped while other data go on (data clock)."""
+    def stale_axles(self, *, across_topics: bool = True) -> list[AxleStatus]:
+        """Axles whose wheel speed has stopped while other data go on: behind the data
+        clock by more than stale_timeout, or with ``across_topics`` False behind the
+        newest wheel speed of any axle (the live node: one topic's delivery may lag the
+        others' under load without any sensor being stale; a wheel-speed topic silent as
+        a whole is the node's receive-time check)."""
         clock = self.aligner.clock
+        if not across_topics:
+            clock = max(map(self.aligner.last_wheel_speed_stamp, self.axles))
         out = []
         for name in self.axles:
             last = self.aligner.last_wheel_speed_stamp(name)

@@ -135,6 +135,7 @@ def _tuning_values(parameters: list[Parameter]) -> dict[str, Any]:
     """The runtime tuning keys among ``parameters``, name to value."""
     return {p.name: p.value for p in parameters if p.name in _RUNTIME_KEYS}
 
+
 _TYPE_OF = {
     bool: Parameter.Type.BOOL,
     int: Parameter.Type.INTEGER,
@@ -414,6 +415,12 @@ class AdhesionEstimatorNode(Node):
                     errors.append(f"no {channel} input for {age:.1f} s")
         return errors, waiting
 
+    def _stale_axles(self) -> list[Any]:
+        """Stale axles: with several axles against the other axles' wheel speeds (one
+        topic, so its delivery lag under load is no stale sensor), with one against the
+        data clock (there is nothing else to compare with)."""
+        return self.estimator.stale_axles(across_topics=len(self.estimator.axles) == 1)
+
     def _refusals(self) -> int:
         """Input samples and messages refused so far (every reason)."""
         counts = self.estimator.counters + self.errors
@@ -426,7 +433,7 @@ class AdhesionEstimatorNode(Node):
         return (
             tuple(e.split(" input")[0] for e in silent[0]),
             tuple(silent[1]),
-            tuple(s.axle for s in self.estimator.stale_axles()),
+            tuple(s.axle for s in self._stale_axles()),
             self._refusals() > self._refusals_reported,
             tuple(
                 getattr(o, "status", getattr(o, "reason", None))
@@ -458,7 +465,7 @@ class AdhesionEstimatorNode(Node):
                 counters=self.estimator.counters + self.errors,
                 last_rejection=self.estimator.last_rejection,
                 last_error=self.last_error,
-                stale=self.estimator.stale_axles(),
+                stale=self._stale_axles(),
                 input_errors=errors,
                 input_warnings=warnings,
             )
