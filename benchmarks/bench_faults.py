@@ -25,6 +25,7 @@ import threading
 import time
 import tracemalloc
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -98,7 +99,7 @@ class _StallingReceiver:
             time.sleep(STALL)
 
 
-def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, float]:
+def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
     """The node with ``axles`` axles and reliable inputs fed ``seconds`` of the recording
     at real time: estimates expected, received, p99 latency [s], false stale errors."""
     import rclpy
@@ -154,10 +155,12 @@ def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, float]:
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         stop = threading.Event()
-        spinner = threading.Thread(
-            target=lambda: [executor.spin_once(timeout_sec=0.05) for _ in iter(stop.is_set, True)],
-            daemon=True,
-        )
+
+        def spin() -> None:  # as rclpy.spin, but stopped between callbacks
+            while not stop.is_set():
+                executor.spin_once(timeout_sec=0.05)
+
+        spinner = threading.Thread(target=spin, daemon=True)
         spinner.start()
         try:
             deadline = time.monotonic() + 120
