@@ -119,6 +119,7 @@ def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
     published = np.full(len(messages), np.nan)
     arrival: dict[tuple[str, int], float] = {}
     false_errors: list[str] = []
+    made = [0]  # the node's own estimates counter (its last /diagnostics)
     import subprocess
     import tempfile
 
@@ -146,6 +147,9 @@ def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
             receiver(msg)
 
         def on_diagnostics(msg: DiagnosticArray) -> None:
+            for s in msg.status[:1]:
+                values = {kv.key: kv.value for kv in s.values}
+                made[0] = max(made[0], int(values.get("estimates", "0")))
             for s in msg.status:
                 if level_name(s.level) == "ERROR" and ("stale" in s.message or "no " in s.message):
                     false_errors.append(s.message)
@@ -198,6 +202,7 @@ def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
         "received": len(receiver.keys & set(completes)),
         "p99": float(np.percentile(latencies, 99)) if latencies.size else float("nan"),
         "false_stale": len(errors_while_running),
+        "made": made[0],
         "first_error": errors_while_running[0] if errors_while_running else "",
     }
 
@@ -215,7 +220,11 @@ def main() -> int:
     if not args.skip_node:
         sixteen = node_run(16, args.seconds, stall=True)
         lost = sixteen["expected"] - sixteen["received"]
-        print(f"16 axles, {STALL * 1e3:.0f} ms stall: {lost} of {sixteen['expected']} lost")
+        print(
+            f"16 axles, {STALL * 1e3:.0f} ms stall: {lost} of {sixteen['expected']} lost "
+            f"(the node reported {sixteen['made']} estimates made, p99 latency "
+            f"{sixteen['p99'] * 1e3:.0f} ms)"
+        )
         if lost:
             missed.append("16-axle loss")
         eight = node_run(8, args.seconds, stall=False)
