@@ -21,9 +21,9 @@ adhesion_estimator:
     # friction law f(w) inside Polach's creep-force model, by registry name; "auto" runs a
     # bank of laws and reports the most probable [-] (default "polach_exponential")
     friction_law: polach_exponential
-    # Polach's k_S/k_A for the online filter; 1 = one reduction factor k (Polach 1999), the
-    # robust choice; <= 0 estimates k_A and k_S separately (Polach 2005) [-] (default 1.0)
-    slip_area_ratio: 1.0
+    # Polach's k_S/k_A for the online filter; 1 = one reduction factor k (Polach 1999);
+    # <= 0 estimates k_A and k_S separately (Polach 2005) [-] (default 0.0: estimated)
+    slip_area_ratio: 0.0
     # shear modulus G of wheel and rail steel [Pa] (default 8.1e10)
     shear_modulus: 8.1e+10
     # Poisson's ratio nu of wheel and rail steel, selects Kalker's coefficients [-]
@@ -45,6 +45,11 @@ adhesion_estimator:
     # window of the straight-line fit that gives the wheel acceleration domega/dt [s]
     # (default 0.04)
     derivative_window: 0.04
+    # learn the rolling-radius error while the wheelset rolls freely and correct creepage
+    # and adhesion with it (WSP wheel-diameter compensation, EN 15595) [-] (default true)
+    radius_calibration: true
+    # largest |R_true/R - 1| the radius calibration applies [-] (default 0.03)
+    radius_calibration_bound: 0.03
 
     # --- noise (tuning; may be changed while the node runs) ---
     # standard deviation of the wheel angular speed omega noise [rad/s] (default 0.01)

@@ -9,7 +9,12 @@ import pytest
 from conftest import CONTACT
 
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
-from wheel_rail_adhesion.estimation.law_filter import FilterSettings, LawFilter
+from wheel_rail_adhesion.estimation.law_filter import (
+    CHANGE_HOLDOFF,
+    CHANGE_MIN_CREEPAGE,
+    FilterSettings,
+    LawFilter,
+)
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 
 CURVE = CreepCurve("polach_exponential", CONTACT)
@@ -91,3 +96,39 @@ def test_retune_keeps_the_state() -> None:
     assert f.settings.model_noise == 0.01
     with pytest.raises(ValueError):
         FilterSettings(gate_probability=1.5)
+
+
+def test_no_change_of_surface_below_the_minimum_creepage() -> None:
+    """At braking onset (|s| < 1e-3) data the curve misses give outliers, not a change: here
+    mu = 0.3 at |s| < 1e-3 (a creepage biased low, as by a radius error), beyond any
+    initial slope of the family."""
+    f = LawFilter(CURVE)
+    creepages = np.linspace(1e-4, 0.9 * CHANGE_MIN_CREEPAGE, 200)
+    onset = [
+        AdhesionMeasurement(0.02 * i, "a1", SPEED, float(s), 5e-9, 0.3, 4e-6)
+        for i, s in enumerate(creepages)
+    ]
+    outliers = sum(not f.update(m).accepted for m in onset)
+    assert outliers > 20 * FilterSettings().change_detection_count
+    assert f.surface_changes == 0
+    beyond = AdhesionMeasurement(4.0, "a1", SPEED, 2 * CHANGE_MIN_CREEPAGE, 5e-9, 0.6, 4e-6)
+    for i in range(FilterSettings().change_detection_count + 1):  # above it, they count
+        f.update(replace(beyond, stamp=4.0 + 0.02 * i))
+    assert f.surface_changes == 1
+
+
+def test_repeated_changes_cannot_run_away() -> None:
+    """Changes in a row re-open the covariance to the prior's, never beyond."""
+    f = LawFilter(CURVE)
+    prior_var = f.settings.prior_spread**2
+    rng = np.random.default_rng(4)
+    for i in range(400):  # data no curve of the family fits: outliers all along
+        s = 0.002 + 0.1 * rng.random()
+        f.update(AdhesionMeasurement(0.02 * i, "a1", SPEED, s, 5e-9, float(rng.random()), 4e-6))
+    # outliers all along: changes, but at most one per hold-off (8 s of data)
+    assert 4 <= f.surface_changes <= 8.0 / CHANGE_HOLDOFF
+    one_step = f.settings.parameter_drift**2 * 0.02  # the walk's last step may cross it
+    assert np.max(np.diag(f.covariance)) <= prior_var + one_step
+    for i in range(400, 1400):  # 20 s without data: the random walk stops at the prior
+        f.predict(0.02 * i)
+    assert np.max(np.diag(f.covariance)) <= prior_var + one_step

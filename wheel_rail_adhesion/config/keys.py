@@ -65,7 +65,18 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
     ConfigKey("min_vehicle_speed", 1.0, "m/s", "no estimate below this speed", 0.1, 50.0),
     ConfigKey("stale_timeout", 0.3, "s", "inputs older than this are stale", 0.01, 10.0),
     ConfigKey("alignment_delay", 0.15, "s", "wait for a late channel before holding", 0.0, 1.0),
-    ConfigKey("slip_area_ratio", 1.0, "-", "k_S/k_A; <= 0 estimates k_S separately", -1.0, 1.0),
+    ConfigKey(
+        "slip_area_ratio",
+        0.0,
+        "-",
+        "k_S/k_A; <= 0 estimates k_S separately",
+        -1.0,
+        1.0,
+        provenance="issue 12 item 4: on Polach's published sets (k_S = 0.4 k_A dry, 0.33 wet; "
+        "simulated sweep_dry_120, sweep_wet_200, sweep_no_effect) the tie k_S = k_A missed "
+        "the limit by 8-13 % with coverage 25-34 %; k_S estimated: 0.04-0.3 %, coverage 100 %; "
+        "bundled recordings dry/wet/dry-to-wet 0.29/0.20/0.57 % (tie: 0.35/0.26/2.45 %)",
+    ),
     ConfigKey("shear_modulus", 8.1e10, "Pa", "shear modulus G of wheel and rail", 1e9, 1e12),
     ConfigKey("poisson_ratio", 0.25, "-", "Poisson's ratio of wheel and rail", 0.0, 0.5),
     ConfigKey(

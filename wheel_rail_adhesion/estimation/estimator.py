@@ -32,15 +32,15 @@ from wheel_rail_adhesion.estimation.measurement import (
     SensorNoise,
 )
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate, AxleStatus, Output
-from wheel_rail_adhesion.estimation.radius_calibration import RadiusCalibration
-from wheel_rail_adhesion.estimation.trust import LimitGuard
 from wheel_rail_adhesion.estimation.plausibility import PlausibilityGate, PlausibilityLimits
+from wheel_rail_adhesion.estimation.radius_calibration import RadiusCalibration
 from wheel_rail_adhesion.estimation.samples import (
     BRAKE_TORQUE,
     VEHICLE_SPEED,
     WHEEL_SPEED,
     Sample,
 )
+from wheel_rail_adhesion.estimation.trust import LimitGuard
 from wheel_rail_adhesion.physics.contact import (
     KALKER_POISSON_RATIO,
     STEEL_SHEAR_MODULUS,
@@ -100,7 +100,7 @@ class EstimatorConfig:
     min_vehicle_speed: float = 1.0
     stale_timeout: float = 0.3
     alignment_delay: float = 0.15
-    slip_area_ratio: float | None = 1.0
+    slip_area_ratio: float | None = None
     shear_modulus: float = STEEL_SHEAR_MODULUS
     poisson_ratio: float = KALKER_POISSON_RATIO
     radius_calibration: bool = True

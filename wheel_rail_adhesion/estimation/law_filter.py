@@ -24,10 +24,15 @@ Errors in the measured creepage enter the measurement variance through the local
 R = var(mu) + (dmu/ds)^2 var(s) + model_noise^2 (the effective-variance treatment of
 errors in variables). Innovations beyond the gate (chi-square, ``gate_probability``) are
 outliers; more than ``change_detection_count`` outliers in a row mean the surface has
-changed, and the covariance is re-opened by the prior's so the filter follows the new
-surface. An outlier is not dropped but down-weighted (Huber's bounded influence: R is
-raised until the innovation sits on the gate), so a spike moves little while a real change
-still pulls.
+changed, and the covariance is re-opened to the prior's so the filter follows the new
+surface. Outliers within :data:`CHANGE_HOLDOFF` of a change, or at |s| below
+:data:`CHANGE_MIN_CREEPAGE`, do not count: at braking onset the
+filter is still settling on the initial slope, and a curve's friction is not yet seen there.
+No variance grows past the prior's — not by re-opening (each diagonal is raised to the
+prior's, never added to it) nor by the random walk — so repeated changes cannot run away
+to a covariance whose sigma points leave the physical curves. An outlier is not dropped
+but down-weighted (Huber's bounded influence: R is raised until the innovation sits on the
+gate), so a spike moves little while a real change still pulls.
 """
 
 from __future__ import annotations
@@ -49,6 +54,15 @@ _JACOBIAN_STEP = 1e-4
 """Forward-difference step of the Jacobian in unbounded coordinates [-]."""
 _CREEPAGE_STEP = 1e-6
 """Step of the local slope dmu/ds [-]."""
+CHANGE_HOLDOFF = 1.0
+"""Time after a change of surface during which outliers do not count towards another [s]:
+the re-opened filter is still learning the new curve, and its outliers then are its own
+settling, not another surface (issue 12: cascades of 30-110 changes within seconds)."""
+CHANGE_MIN_CREEPAGE = 1e-3
+"""|s| below which outliers do not count towards a change of surface [-]: a tenth of the
+smallest optimal creepage of Polach's sets on the bundled rig (wet, ~0.01), where the curve
+is still on Kalker's initial slope and tells the friction little (issue 12: false changes at
+braking onset)."""
 
 
 @dataclass(frozen=True)
@@ -111,6 +125,12 @@ class LawFilter:
         self.settings = settings
         self._prior_cov = np.eye(self.curve.dim) * settings.prior_spread**2
         self._gate = float(chi2.ppf(settings.gate_probability, df=1))
+        self._prior_var = settings.prior_spread**2
+
+    @property
+    def gate(self) -> float:
+        """NIS of the outlier gate [-] (chi-square, one degree of freedom)."""
+        return self._gate
 
     def reset(self) -> None:
         """Back to the prior (after a time jump)."""
@@ -118,6 +138,7 @@ class LawFilter:
         self._ekf.P = self._prior_cov.copy()
         self._last_stamp: float | None = None
         self._outlier_run = 0
+        self._changed_at = -math.inf
         self.surface_changes = 0
 
     @property
@@ -139,8 +160,11 @@ class LawFilter:
         if self._last_stamp is not None:
             dt = min(max(stamp - self._last_stamp, 0.0), 1.0)
             ekf = self._ekf
-            ekf.Q = self._identity * (self.settings.parameter_drift**2 * dt)
-            ekf.P = ekf.P + ekf.Q
+            # the random walk stops where a variance reaches the prior's
+            p = ekf.P.copy()
+            diagonal = p.reshape(-1)[:: self.curve.dim + 1]  # a view of P's diagonal
+            diagonal += (diagonal < self._prior_var) * (self.settings.parameter_drift**2 * dt)
+            ekf.P = p
         self._last_stamp = stamp
 
     def update(self, m: AdhesionMeasurement, friction_scale: float = 1.0) -> FilterStep:
@@ -153,10 +177,17 @@ class LawFilter:
         r = m.adhesion_var + slope * slope * m.creepage_var + self.settings.model_noise**2
         y = m.adhesion - h
         step = self._test(y, jac, r)
-        self._outlier_run = 0 if step.accepted else self._outlier_run + 1
+        if step.accepted:
+            self._outlier_run = 0
+        elif abs(m.creepage) >= CHANGE_MIN_CREEPAGE and (
+            m.stamp >= self._changed_at + CHANGE_HOLDOFF
+        ):
+            self._outlier_run += 1
         if self._outlier_run > self.settings.change_detection_count:  # a new surface
-            self._ekf.P = self._ekf.P + self._prior_cov
+            raise_to = np.maximum(self._prior_var - np.diag(self._ekf.P), 0.0)
+            self._ekf.P = self._ekf.P + np.diag(raise_to)
             self.surface_changes += 1
+            self._changed_at = m.stamp
             step = replace(self._test(y, jac, r), surface_change=True)
             self._outlier_run = 0 if step.accepted else 1
         if not step.accepted:  # Huber: raise R until the innovation sits on the gate

@@ -20,9 +20,15 @@ class AdhesionEstimate:
     creepage, adhesion: the measured s and mu [-]; vehicle_speed V [m/s];
     friction_law: the most probable law and law_probability its probability [-];
     status: "ok", "not_excited" (|s| has not yet reached half of s_opt: the limit is an
-    extrapolation) or "low_confidence" (sigma above 10 % of the limit);
+    extrapolation), "model_mismatch" (the data contradict the model: the innovations fail
+    the NIS test or the rails transmitted more than the model's limit; sigma is widened) or
+    "low_confidence" (sigma above 10 % of the limit);
     surface_change: this measurement ended a run of outliers that means a new surface (say
-    water on the rail): the filters re-opened their covariance and learn the new curve.
+    water on the rail): the filters re-opened their covariance and learn the new curve;
+    creepage_offset: the free-rolling creepage of the wheel on the declared radius [-], e/(1+e)
+    for a rolling-radius error e = R_true/R - 1 learnt online (0 until learnt). ``creepage``
+    and ``optimal_creepage`` are on the declared radius (as a controller measures them);
+    ``adhesion`` and the limit on the calibrated one.
     """
 
     stamp: float
@@ -38,6 +44,7 @@ class AdhesionEstimate:
     law_probability: float
     status: str
     surface_change: bool = False
+    creepage_offset: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,120 @@
+"""The published limit checked against the data: demonstrated adhesion, the windowed NIS
+test, the model_mismatch status (issue 12, item 2)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.stats import chi2
+
+from wheel_rail_adhesion.bag.diagnostics import diagnostics_message
+from wheel_rail_adhesion.bag.messages import estimate_message, estimates_from_message
+from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
+from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
+from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
+from wheel_rail_adhesion.estimation.trust import (
+    NIS_WINDOW,
+    DemonstratedAdhesion,
+    InnovationConsistency,
+    LimitGuard,
+    trusted_limit,
+)
+
+GATE = float(chi2.ppf(0.999, df=1))
+SIGMA_MU = 1e-3
+
+
+def measurement(t: float, s: float, mu: float, speed: float = 33.3) -> AdhesionMeasurement:
+    return AdhesionMeasurement(t, "a1", speed, s, 2.5e-9, mu, SIGMA_MU**2)
+
+
+def test_demonstrated_adhesion_is_a_lower_bound_one_glitch_cannot_raise() -> None:
+    d = DemonstratedAdhesion()
+    for i, mu in enumerate([0.30, 0.31, 0.32, 0.50, 0.32, 0.31]):  # 0.50: one glitch
+        d.add(measurement(0.02 * i, 0.01, mu))
+    assert d.value == pytest.approx(0.32 - 2 * SIGMA_MU)  # min of 3 in a row, less 2 sigma
+    assert d.sigma == pytest.approx(SIGMA_MU)
+
+
+def test_demonstrated_adhesion_restarts_at_another_speed_and_when_not_transmitted() -> None:
+    d = DemonstratedAdhesion()
+    for i in range(5):
+        d.add(measurement(0.02 * i, 0.02, 0.40))
+    held = d.value
+    for i in range(5):  # further down the falling branch: the bound holds
+        d.add(measurement(0.2 + 0.02 * i, 0.10, 0.30))
+    assert d.value == held
+    for i in range(5):  # back at s = 0.02 and 10 % short of it: no longer transmitted
+        d.add(measurement(0.4 + 0.02 * i, 0.02, 0.36))
+    assert d.value == pytest.approx(0.36 - 2 * SIGMA_MU)
+    d.add(measurement(1.0, 0.02, 0.30, speed=33.3 * 1.1))  # 10 % faster: starts again
+    assert d.value == 0.0
+
+
+def test_consistent_innovations_pass_the_nis_test() -> None:
+    rng = np.random.default_rng(5)
+    c = InnovationConsistency(GATE)
+    fired = 0
+    for y in rng.normal(0.0, 1.0, 20 * NIS_WINDOW):
+        c.add(float(y * y))
+        fired += c.mismatch
+    assert fired / (20 * NIS_WINDOW) < 0.02  # the test's 1 % false alarms, per window
+    assert c.sigma_factor == 1.0 or c.mismatch
+
+
+def test_sigma_grows_on_misfit_and_comes_back() -> None:
+    rng = np.random.default_rng(6)
+    c = InnovationConsistency(GATE)
+    for y in rng.normal(0.0, 2.0, NIS_WINDOW):  # innovations twice the predicted std
+        c.add(float(y * y))
+    assert c.mismatch
+    assert c.sigma_factor == pytest.approx(2.0, rel=0.25)
+    for y in rng.normal(0.0, 1.0, NIS_WINDOW):
+        c.add(float(y * y))
+    assert not c.mismatch and c.sigma_factor == 1.0
+    c.add(math.inf)  # a non-finite NIS counts as a gated one
+    assert c.mean_nis <= 1.0 + GATE / NIS_WINDOW
+
+
+def test_limit_never_below_the_demonstrated_adhesion() -> None:
+    d = DemonstratedAdhesion()
+    for i in range(3):
+        d.add(measurement(0.02 * i, 0.02, 0.38))
+    ok = InnovationConsistency(GATE)
+    near = trusted_limit(LimitEstimate(0.377, 0.005, 0.015, 0.001), d, ok)
+    assert near.limit.adhesion_limit == pytest.approx(d.value)
+    assert not near.mismatch  # within the model's own 2 sigma: raised, not refuted
+    far = trusted_limit(LimitEstimate(0.34, 0.005, 0.015, 0.001), d, ok)
+    assert far.mismatch
+    assert far.limit.adhesion_limit == pytest.approx(d.value)
+    gap = d.value - 0.34
+    assert far.limit.adhesion_limit_std >= 0.5 * gap  # the refuted gap in sigma
+    traction = trusted_limit(LimitEstimate(-0.34, 0.005, -0.015, 0.001), d, ok)
+    assert traction.limit.adhesion_limit == pytest.approx(-d.value)
+    above = trusted_limit(LimitEstimate(0.40, 0.005, 0.015, 0.001), d, ok)
+    assert above.limit.adhesion_limit == 0.40 and not above.mismatch
+
+
+def test_guard_forgets_the_surface_on_a_change() -> None:
+    g = LimitGuard(GATE)
+    for i in range(5):
+        g.observe(measurement(0.02 * i, 0.02, 0.38), 1.0, False)
+    assert g.demonstrated.value > 0.37 and g.peak_creepage_seen == 0.02
+    g.observe(measurement(0.2, 0.01, 0.1), 50.0, True)
+    assert g.demonstrated.value == 0.0 and g.peak_creepage_seen == 0.01
+
+
+def test_model_mismatch_is_a_warning_on_diagnostics_and_reads_back() -> None:
+    e = AdhesionEstimate(
+        1.0, "wheelset_1", 33.3, 0.02, 0.38, 0.38, 0.02, 0.015, 0.001, "polach_exponential",
+        1.0, "model_mismatch", False, -0.0035,
+    )  # fmt: skip
+    assert estimates_from_message(estimate_message(e)) == [e]
+    diag = diagnostics_message(
+        1.0, node_name="n", latest={"wheelset_1": e}, counters={}, rejected={}
+    )
+    (status,) = diag.status
+    assert status.level == 1  # WARN
+    assert status.message.startswith("model mismatch")

@@ -1,0 +1,279 @@
+"""What the published limit may claim: the model's limit checked against the data.
+
+The law filters give a limit and its sigma from the parameter covariance; that sigma is
+honest only as long as the creep curve family fits the rig. Three checks keep the
+published limit consistent with what the measurements themselves show:
+
+- Extrapolation (:func:`widen_for_extrapolation`): the part of the limit above the adhesion
+  the rails have demonstrated, and the share of the way to s_opt the creepage has not yet
+  travelled, are model extrapolation; sigma carries them.
+- Demonstrated adhesion (:class:`DemonstratedAdhesion`): the rails have transmitted
+  |mu| - 2 sigma_mu since the last change of surface, so the peak is at least that — the
+  data prove the bound. The published limit is never below it. Once the creepage has gone
+  on past the bound's creepage and the adhesion fell short of it, the data bracket the peak
+  (:attr:`DemonstratedAdhesion.bracketed`): the peak is the bound's measured |mu|, known to
+  its measurement sigma, :data:`BRACKET_SPREAD` and an ageing spread
+  (:data:`BRACKET_DRIFT`: the surface may drift since it was last seen), whatever the
+  model says. Otherwise a
+  model limit whose 2-sigma band does not reach the bound is refuted, and the refuted gap
+  goes into sigma (the peak may lie higher still). The bound holds
+  at the speed it was shown at (the friction depends on the sliding speed, wet friction on
+  the speed itself): it restarts when the speed leaves a band of +-:data:`SPEED_BAND`, and
+  when the rails, back at the creepage where they showed it, no longer transmit it (a
+  gradual change no change detector flags: heating, a returning water film).
+- Innovation consistency (:class:`InnovationConsistency`): a consistent filter's normalised
+  innovations squared average to 1 (chi-square with N degrees of freedom over a window of
+  N; Bar-Shalom, Li & Kirubarajan 2001, *Estimation with Applications to Tracking and
+  Navigation*, section 5.4.2, the time-average NIS test). A window mean above the test's
+  upper bound says the model does not fit; sigma is scaled by the root of the mean NIS —
+  the innovations' variance against the filter's prediction of it — and comes back when
+  the window fits again.
+
+Either finding sets the estimate's status ``model_mismatch``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+from scipy.stats import chi2
+
+from wheel_rail_adhesion.estimation.law_filter import CHANGE_MIN_CREEPAGE
+from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
+from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
+
+EXTRAPOLATION_SPREAD = 0.5
+"""Std of the limit per unit of its extrapolation above the adhesion actually measured
+[-]: with 0.5 the 2-sigma band always reaches down to the demonstrated adhesion."""
+CREEPAGE_REACH_SPREAD = 0.15
+"""Relative std of the limit while the creepage has not reached s_opt at all [-]; it
+shrinks linearly to 0 as the largest creepage seen approaches s_opt."""
+REFUTED_SPREAD = 0.5
+"""Std of the published limit per unit of the gap by which the data refuted the model's
+limit [-]: the model missed by the gap, the data bound it from below only."""
+BRACKET_SPREAD = 0.01
+"""Relative std of a bracketed peak beyond its measurement sigma [-]: how far the true
+peak may lie from the highest adhesion measured on the way through it (the sweep's step
+between measurements, a drift of the surface since). Chosen on the simulated sweeps
+sweep_dry_120 and sweep_no_effect (median errors 0.2-0.4 %, issue 18's sharpness)."""
+BRACKET_DRIFT = 0.012
+"""Relative std a bracketed peak gains per sqrt(s) since the rails last showed it [1/sqrt(s)]
+(a random walk of the surface, as the filters' ``parameter_drift``): frictional heating
+lowered the simulated dry peak by 13 % within 8 s at s = 0.3 (sweep_with_thermal), a
+drift the bracket cannot see until the creepage comes back. Chosen between that case's
+coverage and the clean sweeps' sharpness (issue 18: sigma <= 5 % of the limit)."""
+DEMONSTRATION_SIGMAS = 2.0
+"""Measurement sigmas taken off |mu| before it counts as demonstrated [-] (~98 % one-sided)."""
+DEMONSTRATION_RUN = 3
+"""Measurements in a row the demonstrated adhesion is the smallest of [-]: one glitch of
+the torque channel does not raise the bound."""
+SPEED_BAND = 0.05
+"""Relative change of the vehicle speed after which the demonstrated adhesion restarts [-]:
+a 5 % change of speed moves Polach's wet-set limit by ~1 % (B = 0.2 s/m at the peak's
+sliding speed), within the clean-case error."""
+REVISIT_BAND = 1.25
+"""Creepages within this factor of the one where the bound was shown revisit it [-]."""
+REVISIT_SHORTFALL = 0.03
+"""Relative shortfall below the bound that, at a revisited creepage, means the rails no
+longer transmit it [-]: Polach's dry and wet curves stay within ~2.5 % of their peak over
+s_opt/1.25 ... 1.25 s_opt on the bundled rig."""
+NIS_WINDOW = 50
+"""Measurements in the window of the NIS test [-] (1 s at the default 50 Hz)."""
+NIS_TEST_PROBABILITY = 0.99
+"""Probability of the NIS test's upper bound chi2(N)/N [-]."""
+
+
+def widen_for_extrapolation(
+    lim: LimitEstimate, demonstrated: float, peak_creepage_seen: float
+) -> LimitEstimate:
+    """Widen sigma by what the model extrapolates: the part of the limit above the
+    adhesion ``demonstrated`` [-] since the last surface change, and the share of the way
+    to s_opt the creepage (largest |s| seen, ``peak_creepage_seen`` [-]) has not yet
+    travelled. The data bound the peak from below; beyond, only the model speaks, and with
+    few points on the lower branch the filter's covariance alone claims more than the data
+    hold."""
+    gap = max(abs(lim.adhesion_limit) - demonstrated, 0.0)
+    s_opt = max(abs(lim.optimal_creepage), 1e-9)
+    reach = min(max(1.0 - peak_creepage_seen / s_opt, 0.0), 1.0)
+    std = math.sqrt(
+        lim.adhesion_limit_std**2
+        + (EXTRAPOLATION_SPREAD * gap) ** 2
+        + (CREEPAGE_REACH_SPREAD * reach * lim.adhesion_limit) ** 2
+    )
+    return LimitEstimate(lim.adhesion_limit, std, lim.optimal_creepage, lim.optimal_creepage_std)
+
+
+class DemonstratedAdhesion:
+    """The largest adhesion the rails have surely transmitted since :meth:`reset` [-]: the
+    maximum over measurements of the smallest |mu| - 2 sigma_mu of the last
+    :data:`DEMONSTRATION_RUN` (a lower bound of the peak; module docstring)."""
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget (a change of surface, a time jump)."""
+        self.value = 0.0
+        self.sigma = 0.0
+        self._creepage = math.nan  # |s| where the bound was shown [-]
+        self._speed = math.nan  # at which vehicle speed [m/s]
+        self._short_run = 0  # revisits in a row that fell short of the bound
+        self.bracketed = False  # the adhesion fell short of the bound beyond its creepage
+        self.shown_at = math.nan  # when the rails last showed the bound [s]
+        self.stamp = math.nan  # the newest measurement's [s]
+        self._recent: deque[tuple[float, float]] = deque(maxlen=DEMONSTRATION_RUN)
+
+    def add(self, m: AdhesionMeasurement) -> None:
+        """Take one measurement."""
+        if not abs(m.vehicle_speed - self._speed) <= SPEED_BAND * abs(self._speed):
+            self.reset()  # another speed (or the first measurement): another limit
+            self._speed = m.vehicle_speed
+        sigma = math.sqrt(max(m.adhesion_var, 0.0))
+        s = abs(m.creepage)
+        if self._creepage / REVISIT_BAND <= s <= self._creepage * REVISIT_BAND:
+            short = abs(m.adhesion) + DEMONSTRATION_SIGMAS * sigma
+            short_of_bound = short < (1.0 - REVISIT_SHORTFALL) * self.value
+            self._short_run = self._short_run + 1 if short_of_bound else 0
+            if not short_of_bound:
+                self.shown_at = m.stamp  # shown again
+            if self._short_run >= DEMONSTRATION_RUN:  # the rails no longer transmit it
+                speed = self._speed
+                self.reset()
+                self._speed = speed
+        elif (
+            s > self._creepage * REVISIT_BAND
+            and self._creepage >= CHANGE_MIN_CREEPAGE  # below it no curve has its peak
+            and abs(m.adhesion) < self.value
+        ):
+            self.bracketed = True
+        self._recent.append((abs(m.adhesion) - DEMONSTRATION_SIGMAS * sigma, sigma))
+        if len(self._recent) == DEMONSTRATION_RUN:
+            shown, shown_sigma = min(self._recent)
+            if shown > self.value:
+                self.value, self.sigma, self._creepage = shown, shown_sigma, s
+                self.bracketed = False
+                self.shown_at = m.stamp
+        self.stamp = m.stamp
+
+
+class InnovationConsistency:
+    """Windowed NIS test of one filter's innovations (module docstring).
+
+    ``gate``: NIS at which one innovation is clipped before it enters the mean (the
+    filter's outlier gate), so that one spike does not decide the window.
+    """
+
+    def __init__(self, gate: float, window: int = NIS_WINDOW) -> None:
+        self.gate = gate
+        self.window = window
+        self.bound = float(chi2.ppf(NIS_TEST_PROBABILITY, df=window)) / window
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the window."""
+        self._nis: deque[float] = deque(maxlen=self.window)
+        self._sum = 0.0
+
+    def add(self, nis: float) -> None:
+        """Take one normalised innovation squared [-]."""
+        value = min(nis, self.gate) if math.isfinite(nis) else self.gate
+        if len(self._nis) == self.window:
+            self._sum -= self._nis[0]
+        self._nis.append(value)
+        self._sum += value
+
+    @property
+    def mean_nis(self) -> float:
+        """Mean NIS of the window [-] (1 when the window is not yet full)."""
+        if len(self._nis) < self.window:
+            return 1.0
+        return max(self._sum / self.window, 0.0)
+
+    @property
+    def mismatch(self) -> bool:
+        """The window's mean NIS lies above the test's upper bound."""
+        return self.mean_nis > self.bound
+
+    @property
+    def sigma_factor(self) -> float:
+        """Factor on the limit's sigma [-]: sqrt(mean NIS) while the test fails, else 1."""
+        return math.sqrt(self.mean_nis) if self.mismatch else 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class TrustedLimit:
+    """The published limit, and whether the data contradicted the model."""
+
+    limit: LimitEstimate
+    mismatch: bool
+
+
+def trusted_limit(
+    lim: LimitEstimate, demonstrated: DemonstratedAdhesion, consistency: InnovationConsistency
+) -> TrustedLimit:
+    """The model's (extrapolation-widened) limit ``lim`` made consistent with the data:
+    sigma scaled by the NIS test's factor, the limit raised to the demonstrated adhesion
+    when it lies below it (the gap and the bound's own sigma go into sigma). The sign of
+    the limit (braking +, traction -) is kept. A bracketed peak replaces the model's limit:
+    the bound's measured |mu| (the bound plus its 2 sigma), with the bracket's sigma."""
+    factor = consistency.sigma_factor
+    sign = -1.0 if lim.adhesion_limit < 0 else 1.0
+    if demonstrated.bracketed:
+        peak = demonstrated.value + DEMONSTRATION_SIGMAS * demonstrated.sigma
+        age = max(demonstrated.stamp - demonstrated.shown_at, 0.0)
+        relative = math.sqrt(BRACKET_SPREAD**2 + BRACKET_DRIFT**2 * age)
+        spread = math.hypot(DEMONSTRATION_SIGMAS * demonstrated.sigma, relative * peak)
+        out = LimitEstimate(
+            sign * peak, factor * spread, lim.optimal_creepage, lim.optimal_creepage_std
+        )
+        return TrustedLimit(out, consistency.mismatch)
+    std = lim.adhesion_limit_std * factor
+    value = abs(lim.adhesion_limit)
+    bound = demonstrated.value
+    gap = bound - value
+    refuted = gap > 2.0 * std  # the model's own 2-sigma band misses the bound
+    if gap > 0.0:
+        value = bound
+        spread = REFUTED_SPREAD * gap if refuted else 0.0
+        std = math.sqrt(std**2 + spread**2 + (DEMONSTRATION_SIGMAS * demonstrated.sigma) ** 2)
+    out = LimitEstimate(sign * value, std, lim.optimal_creepage, lim.optimal_creepage_std)
+    return TrustedLimit(out, refuted or consistency.mismatch)
+
+
+class LimitGuard:
+    """The checks of one axle (module docstring): the largest creepage and the adhesion
+    seen since the last change of surface, and the NIS window of the leading law filter.
+
+    ``gate``: the filters' outlier gate on the NIS [-].
+    """
+
+    def __init__(self, gate: float) -> None:
+        self.demonstrated = DemonstratedAdhesion()
+        self.consistency = InnovationConsistency(gate)
+        self.peak_creepage_seen = 0.0
+
+    def reset(self) -> None:
+        """Forget everything (a time jump)."""
+        self.forget_surface()
+        self.consistency.reset()
+
+    def forget_surface(self) -> None:
+        """Forget what the old surface showed (a change of surface)."""
+        self.demonstrated.reset()
+        self.peak_creepage_seen = 0.0
+
+    def observe(self, m: AdhesionMeasurement, nis: float, surface_change: bool) -> None:
+        """Take the measurement the filters just used and the leading filter's NIS."""
+        if surface_change:
+            self.forget_surface()
+        self.peak_creepage_seen = max(self.peak_creepage_seen, abs(m.creepage))
+        self.demonstrated.add(m)
+        self.consistency.add(nis)
+
+    def publish(self, lim: LimitEstimate) -> TrustedLimit:
+        """The limit to publish from the model's ``lim`` (:func:`widen_for_extrapolation`,
+        then :func:`trusted_limit`)."""
+        widened = widen_for_extrapolation(lim, self.demonstrated.value, self.peak_creepage_seen)
+        return trusted_limit(widened, self.demonstrated, self.consistency)
