@@ -9,18 +9,19 @@ The estimator gets exactly what ``replay`` would give it for the recording
 default, the rig keys of the declared sheet (no model.yaml, no effect declared).
 
 Simulations do not depend on the estimator, so their samples and truth can be kept in a
-cache directory (``cache_dir``; one ``.npz`` per run, keyed by the configuration and a
-hash of the simulator's and the physics' sources): re-scoring the matrix after an
-estimator change then costs the estimator's time only.
+cache directory (``cache_dir``; one ``.npz`` per run, keyed by the configuration and
+:data:`SIMULATION_VERSION`): re-scoring the matrix after an estimator change then costs
+the estimator's time only.
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import tempfile
 import time
-from functools import cache
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -34,43 +35,17 @@ TRUTH_KEYS = ("t", "s", "mu", "mu_max", "s_opt")
 """Truth columns the scores need."""
 
 
-SIMULATOR_SOURCES = (
-    "sim/simulator.py",
-    "sim/true_contact.py",
-    "sim/true_effects.py",
-    "sim/control.py",
-    "sim/profiles.py",
-    "sim/sensors.py",
-    "sim/simulate.py",
-    "physics/contact.py",
-    "physics/friction_laws.py",
-    "physics/parameters.py",
-    "physics/peak.py",
-    "physics/polach.py",
-    "physics/wheelset.py",
-    "estimation/samples.py",
-    "config/rig_sheet.py",
-)
-"""The sources a simulation depends on (the simulator and what it imports), relative to
-the package: a change to one of them invalidates the simulation cache, an estimator
-change does not (the configuration itself is part of the key: its repr)."""
-
-
-@cache
-def simulator_digest() -> str:
-    """SHA-256 of :data:`SIMULATOR_SOURCES`."""
-    digest = hashlib.sha256()
-    package = Path(__file__).resolve().parents[1]
-    for pattern in SIMULATOR_SOURCES:
-        for file in sorted(package.glob(pattern)):
-            digest.update(file.relative_to(package).as_posix().encode())
-            digest.update(file.read_bytes())
-    return digest.hexdigest()
+SIMULATION_VERSION = 1
+"""Version of the simulator's numbers in the cache key: raise it with any change to the
+simulator, its contact or sensor models that changes what a configuration simulates."""
 
 
 def simulation_key(scenario: MatrixScenario) -> str:
-    """Cache key of a scenario's simulation: its configuration and the simulator's code."""
-    text = repr(scenario.config()) + simulator_digest()
+    """Cache key of a scenario's simulation: its configuration (every field, as JSON) and
+    :data:`SIMULATION_VERSION`. Edits that do not change the numbers (messages, error
+    types, names) leave the cache valid; a change of the numbers must raise the version."""
+    config = json.dumps(asdict(scenario.config()), sort_keys=True, default=str)
+    text = f"{SIMULATION_VERSION}\0{config}"
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
