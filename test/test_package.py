@@ -142,6 +142,8 @@ def test_setup_entry_points(setup_kwargs: dict[str, Any]) -> None:
     assert scripts == {
         "wheel-rail-adhesion = wheel_rail_adhesion.cli.main:main",
         "adhesion_estimator = wheel_rail_adhesion.ros.node:main",
+        "slip_controller = wheel_rail_adhesion.ros.slip_controller:main",
+        "wsp_rig = wheel_rail_adhesion.ros.rig_node:main",
     }
 
 

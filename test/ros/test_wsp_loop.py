@@ -154,3 +154,21 @@ def test_controller_holds_creepage_near_estimated_optimum(
     assert len(settled) >= 0.3 * len(estimates[len(estimates) // 3 :])
     ratio = statistics.median(abs(e.creepage) / abs(e.optimal_creepage) for e in settled)
     assert 0.6 <= ratio <= 1.1, f"creepage / estimated optimum: median {ratio:.2f}"
+
+
+def test_launch_file_starts_the_three_installed_nodes() -> None:
+    """launch/wsp_loop.launch.py, evaluated on its syntax tree as test_launch does (the venv
+    has no launch package), names the rig, the estimator and the controller, each an
+    entry point of setup.py."""
+    import ast
+
+    from test_launch import Interpreter
+
+    tree = ast.parse((REPO / "launch" / "wsp_loop.launch.py").read_text(encoding="utf-8"))
+    description = Interpreter(tree).call("generate_launch_description")
+    nodes = [e for e in description.args[0] if e.kind == "Node"]
+    executables = {n.kwargs["executable"] for n in nodes}
+    assert executables == {"wsp_rig", "adhesion_estimator", "slip_controller"}
+    setup = (REPO / "setup.py").read_text(encoding="utf-8")
+    for name in executables:
+        assert f'"{name} = wheel_rail_adhesion.ros.' in setup, name
