@@ -76,7 +76,7 @@ def page() -> str:
         NoEstimateReason,
         RejectionReason,
     )
-    from wheel_rail_adhesion.ros import node, startup
+    from wheel_rail_adhesion.ros import node, parameters, startup
 
     reliable = node.RELIABLE_INPUT_QOS
     lines = [
@@ -147,7 +147,7 @@ def page() -> str:
         "",
         "### Node keys (read-only)",
         "",
-        *_keys_table(node._EXTRA_PARAMETERS, required=False),
+        *_keys_table(parameters.NODE_KEYS, required=False),
         "",
         "`analyze`'s model.yaml may also set `prior.<law>.<parameter>` keys (read-only): the",
         "prior centres of the friction law's parameters.",

@@ -3,6 +3,7 @@
 Modules:
     conversion: rclpy input messages to samples and back.
     startup: what the node settles before it runs (parameter types, queue depths).
+    parameters: the node's parameters declared, built into a configuration, validated.
     node: the ``adhesion_estimator`` node (topics in, the estimator, topics out).
     slip_controller: the reference slip controller node on the published estimate.
     rig_node: the closed-loop simulated rig as a node.
@@ -15,6 +16,7 @@ but :mod:`~wheel_rail_adhesion.cli`.
 __all__ = [
     "conversion",
     "node",
+    "parameters",
     "rig_node",
     "slip_controller",
     "startup",

@@ -41,14 +41,11 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped, Vector3Stamped
 from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
     SetParametersResult,
 )
 from rclpy.clock import ClockChange, JumpThreshold, TimeJump
 from rclpy.duration import Duration
-from rclpy.exceptions import ParameterException, ParameterUninitializedException
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -66,20 +63,12 @@ from wheel_rail_adhesion.bag.messages import (
     output_messages,
     serialize,
 )
-from wheel_rail_adhesion.config.keys import (
-    ESTIMATOR_KEYS,
-    RIG_KEY_DESCRIPTIONS,
-    ConfigKey,
-    check_value,
-    invalid_values,
-)
-from wheel_rail_adhesion.config.rig_sheet import DEFAULT_NODE_NAME, RigParameters
+from wheel_rail_adhesion.config.rig_sheet import DEFAULT_NODE_NAME
 from wheel_rail_adhesion.errors import MessageError, NodeConfigurationError
 from wheel_rail_adhesion.estimation.alignment import BACKWARD_JUMP
 from wheel_rail_adhesion.estimation.estimator import (
     AdhesionEstimate,
     AdhesionEstimator,
-    EstimatorConfig,
     Output,
 )
 from wheel_rail_adhesion.estimation.samples import (
@@ -90,9 +79,9 @@ from wheel_rail_adhesion.estimation.samples import (
     Sample,
 )
 from wheel_rail_adhesion.ros.conversion import sample_from_twist, samples_from_joint_state
+from wheel_rail_adhesion.ros.parameters import declare_parameters, tuning_values, validate_tuning
 from wheel_rail_adhesion.ros.startup import (
     output_qos_for,
-    override_type_problems,
     params_files,
 )
 
@@ -109,62 +98,6 @@ use_sim_time) resets the estimator; the same threshold the aligner applies to st
 LOG_THROTTLE = 5.0
 """At most one log line per this many seconds [s] for the per-message problems."""
 
-_EXTRA_PARAMETERS = (
-    ConfigKey(
-        "reliable_inputs",
-        False,
-        "-",
-        "reliable keep-last 1000 input QoS instead of sensor-data QoS (tests, bags)",
-    ),
-    ConfigKey("diagnostics_period", 1.0, "s", "period of the /diagnostics reports", 0.05, 60.0),
-    ConfigKey(
-        "auto_effects",
-        False,
-        "-",
-        "analyse a rolling window in a worker process and adopt the effects it finds",
-    ),
-)
-"""Parameters of the node itself (read-only), declared like the config keys."""
-RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
-"""Parameters rclpy declares on every node (besides ``qos_overrides.*``)."""
-_RUNTIME_KEYS = {k.name: k for k in ESTIMATOR_KEYS if k.runtime}
-"""The keys that may be set while the node runs."""
-
-
-def _tuning_values(parameters: list[Parameter]) -> dict[str, Any]:
-    """The runtime tuning keys among ``parameters``, name to value."""
-    return {p.name: p.value for p in parameters if p.name in _RUNTIME_KEYS}
-
-
-_TYPE_OF = {
-    bool: Parameter.Type.BOOL,
-    int: Parameter.Type.INTEGER,
-    float: Parameter.Type.DOUBLE,
-    str: Parameter.Type.STRING,
-    list: Parameter.Type.STRING_ARRAY,
-}
-
-
-def descriptor_of(key: ConfigKey) -> tuple[Parameter.Type, ParameterDescriptor]:
-    """ROS type and descriptor of ``key``: description with unit, range, read-only."""
-    kind = _TYPE_OF[type(key.default)]
-    descriptor = ParameterDescriptor(
-        description=f"{key.description} [{key.unit}]", read_only=not key.runtime
-    )
-    if key.minimum is not None and key.maximum is not None:
-        if kind == Parameter.Type.INTEGER:
-            descriptor.integer_range = [
-                IntegerRange(from_value=int(key.minimum), to_value=int(key.maximum), step=1)
-            ]
-        elif kind == Parameter.Type.DOUBLE:
-            descriptor.floating_point_range = [
-                FloatingPointRange(
-                    from_value=float(key.minimum), to_value=float(key.maximum), step=0.0
-                )
-            ]
-    return kind, descriptor
-
-
 class AdhesionEstimatorNode(Node):
     """ROS 2 door onto the estimator (see module docstring)."""
 
@@ -174,7 +107,7 @@ class AdhesionEstimatorNode(Node):
         super().__init__(
             NODE_NAME, **(kwargs | {"automatically_declare_parameters_from_overrides": True})
         )
-        rig, config = self._declare_parameters()
+        rig, config = declare_parameters(self)
         self.estimator = AdhesionEstimator(rig, config)
         self.reporter = DiagnosticsReporter(self.get_name(), rig.axles)
         self._live = None
@@ -241,102 +174,14 @@ class AdhesionEstimatorNode(Node):
         )
 
     # -- parameters ---------------------------------------------------------------------
-    def _declare_parameters(self) -> tuple[RigParameters, EstimatorConfig]:
-        """Declare every key; build the rig and the configuration from their values.
-
-        The values given to the node were declared as given (the constructor's
-        ``automatically_declare_parameters_from_overrides``); they are type-checked against
-        the key table, undeclared and declared again with the key's descriptor (unit, range,
-        read-only), the given value taking the place of the default.
-        """
-        given = self._given_parameters()
-        problems = override_type_problems(
-            given, (*RIG_KEY_DESCRIPTIONS, *ESTIMATOR_KEYS, *_EXTRA_PARAMETERS)
-        )
-        if problems:
-            raise NodeConfigurationError("; ".join(problems))
-        for name in given:
-            self.undeclare_parameter(name)
-        for key in RIG_KEY_DESCRIPTIONS:  # required: typed but without a default
-            kind, descriptor = descriptor_of(key)
-            if key.name in given:
-                self.declare_parameter(
-                    key.name, given[key.name].value, descriptor, ignore_override=True
-                )
-            else:
-                self.declare_parameter(key.name, kind, descriptor)
-        for key in (*ESTIMATOR_KEYS, *_EXTRA_PARAMETERS):
-            value = given[key.name].value if key.name in given else key.default
-            self.declare_parameter(key.name, value, descriptor_of(key)[1], ignore_override=True)
-
-        values: dict[str, Any] = {}
-        law = self.get_parameter("friction_law").value
-        try:  # prior centres of the law's parameters (model.yaml from analyze); NaN = unset
-            prior_keys = EstimatorConfig(friction_law=law).prior_keys()
-        except ValueError as err:
-            raise NodeConfigurationError(str(err)) from None
-        for name in prior_keys:
-            self.declare_parameter(
-                name,
-                given[name].value if name in given else float("nan"),
-                ParameterDescriptor(
-                    description="prior centre of a law parameter (written by analyze)",
-                    read_only=True,
-                ),
-                ignore_override=True,
-            )
-            values[name] = self.get_parameter(name).value
-        missing = []
-        for key in (*RIG_KEY_DESCRIPTIONS, *ESTIMATOR_KEYS):
-            try:
-                values[key.name] = self.get_parameter(key.name).value
-            except ParameterUninitializedException:
-                missing.append(key.name)
-        if invalid := invalid_values(values):  # ranges rclpy cannot hold (one-sided ones)
-            raise NodeConfigurationError("; ".join(invalid))
-        if missing:
-            raise NodeConfigurationError(
-                f"rig parameter(s) {', '.join(missing)} not set; pass the rig sheet, e.g. "
-                "--ros-args --params-file <recording>/rig.yaml"
-            )
-        unknown = sorted(name for name in given if not self.has_parameter(name))
-        if unknown:
-            self.get_logger().warning(f"ignoring unknown parameter(s): {', '.join(unknown)}")
-        try:
-            return RigParameters.from_params(values), EstimatorConfig.from_params(values)
-        except ValueError as err:
-            raise NodeConfigurationError(str(err)) from None
-
-    def _given_parameters(self) -> dict[str, Parameter]:
-        """The parameters given to the node (declared from its overrides), without those
-        rclpy declares itself."""
-        return {
-            name: self.get_parameter(name)
-            for name in self.get_parameters_by_prefix("")
-            if name not in RCLPY_PARAMETERS and not name.startswith("qos_overrides.")
-        }
-
     def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        """On-set callback: accept a change of runtime tuning keys only if the estimator
-        would take it; nothing is applied here (see :meth:`_apply_parameters`).
-
-        rclpy has already refused read-only keys, wrong types and values out of range.
-        """
-        tuning = _tuning_values(parameters)
-        for name, value in tuning.items():
-            if (reason := check_value(_RUNTIME_KEYS[name], value)) is not None:
-                return SetParametersResult(successful=False, reason=reason)
-        if tuning:
-            try:
-                EstimatorConfig.from_params(self.estimator.config.to_params() | tuning)
-            except ValueError as err:
-                return SetParametersResult(successful=False, reason=str(err))
-        return SetParametersResult(successful=True)
+        """On-set callback: see :func:`~wheel_rail_adhesion.ros.parameters.validate_tuning`."""
+        return validate_tuning(self.estimator.config, parameters)
 
     def _apply_parameters(self, parameters: list[Parameter]) -> None:
         """Post-set callback: retune the running estimator with the accepted tuning keys
         (``AdhesionEstimator.retune`` keeps its state)."""
-        if tuning := _tuning_values(parameters):
+        if tuning := tuning_values(parameters):
             self.estimator.retune(tuning)
             self.get_logger().info(f"retuned: {tuning}")
 
