@@ -98,6 +98,7 @@ use_sim_time) resets the estimator; the same threshold the aligner applies to st
 LOG_THROTTLE = 5.0
 """At most one log line per this many seconds [s] for the per-message problems."""
 
+
 class AdhesionEstimatorNode(Node):
     """ROS 2 door onto the estimator (see module docstring)."""
 
