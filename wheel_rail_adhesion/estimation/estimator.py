@@ -379,7 +379,7 @@ class _Axle:
             m.axle,
             m.vehicle_speed,
             measured.creepage,
-            m.adhesion,
+            measured.adhesion,
             lim.adhesion_limit,
             lim.adhesion_limit_std,
             # s_opt on the declared radius, as the measured creepage: s_m = s/(1+e) + offset

@@ -26,9 +26,9 @@ class AdhesionEstimate:
     surface_change: this measurement ended a run of outliers that means a new surface (say
     water on the rail): the filters re-opened their covariance and learn the new curve;
     creepage_offset: the free-rolling creepage of the wheel on the declared radius [-], e/(1+e)
-    for a rolling-radius error e = R_true/R - 1 learnt online (0 until learnt). ``creepage``
-    and ``optimal_creepage`` are on the declared radius (as a controller measures them);
-    ``adhesion`` and the limit on the calibrated one.
+    for a rolling-radius error e = R_true/R - 1 learnt online (0 until learnt). ``creepage``,
+    ``adhesion`` and ``optimal_creepage`` are on the declared radius (as measured, as a
+    controller measures them); the limit is on the calibrated one (mu / (1 + e)).
     """
 
     stamp: float
