@@ -31,7 +31,8 @@ PACKAGE_FILES := setup.py setup.cfg package.xml
 # The interface package, built with CMake from the ros-jazzy-* wheels of requirements.txt and
 # installed into the venv itself, where `import wheel_rail_adhesion_msgs` and rclpy find it
 # with no environment set-up (the generated libraries land in .venv/lib, which the wheels'
-# bootstrapper puts on LD_LIBRARY_PATH). Rebuilt when its files or the requirements change.
+# bootstrapper puts on LD_LIBRARY_PATH). Rebuilt when its files or requirements.txt change
+# (not for a change of the Python package's metadata: the runtime stamp is order-only).
 MSGS := interfaces/wheel_rail_adhesion_msgs
 MSGS_FILES := $(MSGS)/CMakeLists.txt $(MSGS)/package.xml $(wildcard $(MSGS)/msg/*.msg)
 MSGS_BUILD := $(VENV)/build/wheel_rail_adhesion_msgs
@@ -79,7 +80,7 @@ $(DEV_STAMP): requirements-dev.txt $(RUNTIME_STAMP)
 # rosidl generators are modules of the venv). The CMakeLists itself carries the one fix the
 # wheels need there (their Python include directories). Output goes to build.log beside the
 # build; its tail is shown when a step fails.
-$(MSGS_STAMP): $(MSGS_FILES) $(RUNTIME_STAMP)
+$(MSGS_STAMP): $(MSGS_FILES) requirements.txt | $(RUNTIME_STAMP)
 	@echo "building $(MSGS) into $(VENV) (log: $(MSGS_BUILD)/build.log)"
 	@mkdir -p $(MSGS_BUILD)
 	@export AMENT_PREFIX_PATH="$(abspath $(VENV))" CMAKE_PREFIX_PATH="$(abspath $(VENV))" \

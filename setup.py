@@ -47,6 +47,9 @@ setup(
         "dask",
         "distributed",
     ],
+    # colcon test runs pytest only for a package declaring it as a test dependency (the
+    # "test" extra); without it colcon test runs nothing and passes.
+    extras_require={"test": ["pytest"]},
     python_requires=">=3.11",
     zip_safe=False,  # numba caches its compiled kernels beside the modules
     maintainer="wheel_rail_adhesion maintainers",
