@@ -83,9 +83,9 @@ adhesion_estimator:
     # largest |dV/dt| of the vehicle speed, braking or driving; a faster change is a
     # glitch [m/s^2] (default 10.0)
     max_vehicle_acceleration: 10.0
-    # the brake actuator's range: lowest (negative: traction) and highest torque [N m]
-    # (defaults -1.0e5, 1.0e5)
+    # the brake actuator's range: lowest torque, negative in traction [N m] (default -1.0e5)
     min_brake_torque: -1.0e+5
+    # ... and highest torque [N m] (default 1.0e5)
     max_brake_torque: 1.0e+5
     # fastest slew of the brake torque; a faster change (braking to traction between two
     # readings) is a glitch [N m/s] (default 1.0e6)

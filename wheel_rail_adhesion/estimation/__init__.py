@@ -13,6 +13,7 @@ Modules:
     law_bank: a bank of law filters with model probabilities (``friction_law: auto``).
     limit_propagation: the limit's mean and spread by the unscented transform.
     trust: what the published limit may claim, checked against the data.
+    settings: the estimator's settings (``EstimatorConfig``) and their params keys.
     estimator: the estimator that runs all of it per axle.
     outputs: what it says per axle (``AdhesionEstimate``, ``AxleStatus``).
 
@@ -33,5 +34,6 @@ __all__ = [
     "plausibility",
     "radius_calibration",
     "samples",
+    "settings",
     "trust",
 ]
