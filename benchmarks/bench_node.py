@@ -38,7 +38,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -49,44 +48,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from recordings import BAG, input_messages, long_recording
 
-REPO = Path(__file__).resolve().parents[1]
-BAG = REPO / "bags" / "rig_dry_120kmh"
 AXLES = [f"wheelset_{i}" for i in range(1, 5)]
 TARGET_P99 = 5e-3  # [s]
 TARGET_REPLAY = 50.0  # x real time, excl. bag reading (measured 106-132x on a quiet VM)
 TARGET_PACE = 0.6  # replay loop's speed over the estimator alone's (measured ~0.85-1.0)
 LONG_RECORDING = 300.0  # [s] of the generated recording the whole command replays
 CHANNEL_TYPES = ("wheel_speed", "vehicle_speed", "brake_torque")
-
-
-# --- the input messages --------------------------------------------------------------------
-
-
-def input_messages(seconds: float) -> list[tuple[float, str, Any]]:
-    """The first ``seconds`` of the recording as (stamp [s], channel, rclpy message), the
-    joint states widened to the 4 axles, in stamp order."""
-    from geometry_msgs.msg import TwistStamped
-    from rclpy.serialization import deserialize_message
-    from rosbags.rosbag2 import Reader
-    from sensor_msgs.msg import JointState
-
-    from wheel_rail_adhesion.estimation.samples import stamp_to_seconds
-
-    types = {"wheel_speed": JointState, "vehicle_speed": TwistStamped, "brake_torque": JointState}
-    messages = []
-    with Reader(BAG) as reader:
-        for connection, _, raw in reader.messages():
-            channel = connection.topic.lstrip("/")
-            msg = deserialize_message(raw, types[channel])
-            if channel != "vehicle_speed":
-                msg.name = AXLES
-                msg.velocity = list(msg.velocity) * len(AXLES) if msg.velocity else []
-                msg.effort = list(msg.effort) * len(AXLES) if msg.effort else []
-            messages.append((stamp_to_seconds(msg.header.stamp), channel, msg))
-    messages.sort(key=lambda m: m[0])
-    t0 = messages[0][0]
-    return [m for m in messages if m[0] < t0 + seconds]
 
 
 def node_params() -> dict[str, Any]:
@@ -149,7 +118,7 @@ def node_latency(seconds: float) -> tuple[np.ndarray, int, int, str]:
 
     from wheel_rail_adhesion.config.rig_sheet import params_file_text
 
-    messages = input_messages(seconds)
+    messages = input_messages(seconds, AXLES)
     completes = completing_inputs(messages)
     clock = time.perf_counter
     published = np.full(len(messages), np.nan)
@@ -286,42 +255,6 @@ def replay_throughput(runs: int = 5) -> dict[str, float]:
         ),
         "runs": runs,
     }
-
-
-def long_recording(out: Path, seconds: float) -> tuple[Path, float]:
-    """Write the dry recording repeated end to end (header stamps and receive times shifted
-    by its span each time) until it lasts ``seconds``, with its rig sheet; the folder and
-    its duration [s]."""
-    import dataclasses
-
-    from rosbags.rosbag2 import Reader
-
-    from wheel_rail_adhesion.bag.writer import ros2_typestore, write_bag
-
-    store = ros2_typestore()
-    with Reader(BAG) as reader:
-        rows = [
-            (c.topic, c.msgtype, t, store.deserialize_cdr(raw, c.msgtype))
-            for c, t, raw in reader.messages()
-        ]
-    stamps = [m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec for *_, m in rows]
-    span = max(stamps) - min(stamps) + 5_000_000  # one 200 Hz period after the last stamp
-    repeats = int(np.ceil(seconds * 1e9 / span))
-
-    def shifted(msg: Any, stamp: int) -> Any:
-        sec, nanosec = divmod(stamp, 1_000_000_000)
-        time_type = type(msg.header.stamp)
-        header = dataclasses.replace(msg.header, stamp=time_type(sec=sec, nanosec=nanosec))
-        return dataclasses.replace(msg, header=header)
-
-    messages = [
-        (topic, msgtype, t + k * span, shifted(msg, stamp + k * span))
-        for k in range(repeats)
-        for (topic, msgtype, t, msg), stamp in zip(rows, stamps, strict=True)
-    ]
-    write_bag(out, messages)
-    shutil.copy(BAG / "rig.yaml", out / "rig.yaml")
-    return out, (max(stamps) - min(stamps) + (repeats - 1) * span) / 1e9
 
 
 def replay_command(seconds: float) -> dict[str, float]:
