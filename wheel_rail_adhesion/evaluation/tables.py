@@ -167,9 +167,15 @@ def summary_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -
         "|---|---|---|---|---|---|---|",
     ]
     groups: list[tuple[str, list[Row]]] = [("all", list(rows)), ("clean", clean)]
-    for key in ("surface", "test", "direction", "effects", "part"):
+    for key in ("surface", "test", "direction", "slip_area_ratio", "noise", "part"):
         for value in dict.fromkeys(str(r[key]) for r in rows):
             groups.append((f"{key} = {value}", [r for r in rows if str(r[key]) == value]))
+    effects = {str(r["effects"]): str(r["effects"]).split("+") for r in rows}
+    groups.append(("no effect", [r for r in rows if r["effects"] == "none"]))
+    for name in dict.fromkeys(e for names in effects.values() for e in names if e != "none"):
+        with_it = [r for r in rows if name in effects[str(r["effects"])]]
+        groups.append((f"with {name}", with_it))
+    groups.append(("two effects", [r for r in rows if len(effects[str(r["effects"])]) == 2]))
     for label, group in groups:
         if not group:
             continue
