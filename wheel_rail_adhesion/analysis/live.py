@@ -111,7 +111,7 @@ class LiveAnalysis:
         *,
         window: float = LIVE_WINDOW,
         period: float = LIVE_PERIOD,
-        start_method: str = "fork",
+        start_method: str = "spawn",
     ) -> None:
         if config.friction_law == "auto":
             config = EstimatorConfig.from_params(
@@ -124,7 +124,7 @@ class LiveAnalysis:
         self._pairs: dict[str, deque[tuple[float, float, float, float, float]]] = {
             a: deque() for a in rig.axles
         }
-        context = multiprocessing.get_context(start_method)
+        context = multiprocessing.get_context(start_method)  # spawn: no fork of threads
         self._executor = ProcessPoolExecutor(max_workers=1, mp_context=context)
         # the worker process starts now, not at the first submission on the hot path
         self._future: Future[Adoption | None] | None = self._executor.submit(_ready)

@@ -73,8 +73,11 @@ def run_analysis(
     samples = list(recording.samples())
     truth = truth_beside(bag)
     # the online filter's limit against truth, before and after: two full estimator runs,
-    # in worker processes beside the analysis (the 'before' run needs no analysis)
-    pool = ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) if truth else None
+    # in worker processes beside the analysis (the 'before' run needs no analysis); spawned,
+    # not forked: a fork of a process with running threads (numba, BLAS) can deadlock
+    pool = (
+        ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) if truth else None
+    )
     try:
         before = None
         if pool is not None and truth is not None:
