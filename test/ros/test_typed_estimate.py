@@ -64,7 +64,7 @@ def test_the_node_publishes_every_field_typed(probe: Probe, start_node, tmp_path
         with lock:
             return len(received)
 
-    wait_for(lambda: count() >= len(expected), 30, "all typed estimates")
+    wait_for(lambda: count() >= len(expected), 30, f"{len(expected)} typed estimates")
     time.sleep(0.2)
     with lock:
         live = list(received)
