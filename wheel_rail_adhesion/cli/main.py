@@ -40,6 +40,7 @@ COMMANDS: tuple[str, ...] = (
     "simulate",
     "analyze",
     "tune",
+    "evaluate",
     "wsp-demo",
 )
 """Every command: ``wheel_rail_adhesion.cli.<name>`` implements ``<name>``."""
