@@ -57,12 +57,12 @@ class Accuracy:
 
 
 ACCURACY = (
-    Accuracy("rig_dry_120kmh", "polach_exponential", 0.0035, 1.00, 1.00),
-    Accuracy("rig_dry_120kmh", "auto", 0.0033, 1.00, 1.00),
-    Accuracy("rig_wet_200kmh", "polach_exponential", 0.0026, 1.00, 1.00),
-    Accuracy("rig_wet_200kmh", "auto", 0.0030, 1.00, 1.00),
-    Accuracy("rig_dry_to_wet_160kmh", "polach_exponential", 0.0245, 0.98, 1.00),
-    Accuracy("rig_dry_to_wet_160kmh", "auto", 0.0265, 0.98, 1.00),
+    Accuracy("rig_dry_120kmh", "polach_exponential", 0.0029, 1.00, 1.00),
+    Accuracy("rig_dry_120kmh", "auto", 0.0029, 1.00, 1.00),
+    Accuracy("rig_wet_200kmh", "polach_exponential", 0.0020, 1.00, 1.00),
+    Accuracy("rig_wet_200kmh", "auto", 0.0020, 1.00, 1.00),
+    Accuracy("rig_dry_to_wet_160kmh", "polach_exponential", 0.0030, 0.99, 1.00),
+    Accuracy("rig_dry_to_wet_160kmh", "auto", 0.0134, 0.99, 1.00),
 )
 
 
@@ -83,8 +83,8 @@ class FollowsSurfaceChange:
 
 
 DRY_TO_WET = (
-    FollowsSurfaceChange("polach_exponential", 0.016, 0.035),
-    FollowsSurfaceChange("auto", 0.024, 0.036),
+    FollowsSurfaceChange("polach_exponential", 0.050, 0.050),
+    FollowsSurfaceChange("auto", 0.034, 0.044),
 )
 
 
@@ -98,12 +98,12 @@ after the water comes on")."""
 SURFACE_FLAG_WINDOW = 1.0
 """[s] after the water in which the filter re-learns the curve; flags in it belong to the
 one change of surface."""
-SURFACE_FLAGS_IN_WINDOW_MAX = 2
-"""Flags inside SURFACE_FLAG_WINDOW: the change itself and one repeat (at +0.47 s)."""
-FALSE_SURFACE_FLAGS_MAX = 1
-"""Flags before the water or after SURFACE_FLAG_WINDOW (README: "one false flag 7.5 s
-earlier", while the filter still settles on the curve's initial slope). Lower it when the
-change detector stops raising it."""
+SURFACE_FLAGS_IN_WINDOW_MAX = 1
+"""Flags inside SURFACE_FLAG_WINDOW: the change itself (the change detector holds off for
+1 s after a change)."""
+FALSE_SURFACE_FLAGS_MAX = 0
+"""Flags before the water or after SURFACE_FLAG_WINDOW (README: "the recording raises no
+other flag"; the detector ignores outliers below |s| = 1e-3)."""
 
 SPIKE_DEVIATION = 0.01
 """[-] largest move of a published limit by sixty +-20 rad/s wheel-speed spikes (README:
@@ -177,15 +177,19 @@ class ScenarioFigure:
 
 
 POLACH_SETS = ScenarioFigure(
-    ("sweep_dry_120", "sweep_wet_200", "sweep_no_effect"), 1.0, "median_error_excited", 0.08, 0.13
+    ("sweep_dry_120", "sweep_wet_200", "sweep_no_effect"),
+    1.0,
+    "median_error_excited",
+    0.0004,
+    0.0032,
 )
-"""README: the default filter "misses the limit by 8-13 %" on Polach's published sets."""
+"""README: with k_S tied to k_A the filter "is within 0.04–0.32 %" on Polach's published sets."""
 POLACH_SETS_K_S_FREE = ScenarioFigure(
-    ("sweep_wet_200", "sweep_no_effect"), 0.0, "median_error_excited", 0.006, 0.006
+    ("sweep_wet_200", "sweep_no_effect"), 0.0, "median_error_excited", 0.0004, 0.0005
 )
-"""README: "`slip_area_ratio: 0` ... brings the wet sweeps to 0.6 %"."""
+"""README: the default, k_S estimated too, "brings the wet sweeps to 0.04–0.05 %"."""
 SLIP_CONTROL = ScenarioFigure(
-    ("slip_control_dry_to_wet_160",), 1.0, "max_error_after_change", 0.10, 0.20
+    ("slip_control_dry_to_wet_160",), 1.0, "max_error_after_change", 0.22, 0.22
 )
-"""README: under slip control after a surface change "its error can reach 10-20 %"."""
+"""README: under slip control after a surface change "its error can reach 22 %"."""
 SCENARIO_FIGURES = (POLACH_SETS, POLACH_SETS_K_S_FREE, SLIP_CONTROL)

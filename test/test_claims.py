@@ -58,7 +58,7 @@ def test_the_dry_to_wet_sentence_prints_the_claims() -> None:
         f"({percent(auto.error_max_after, 1)}) thereafter" in TEXT
     )
     assert f"flagged {claims.SURFACE_FLAG_DELAY:g} s after the water comes on" in TEXT
-    words = {1: "one false flag"}
+    words = {0: "the recording raises no other flag", 1: "one false flag"}
     assert words[claims.FALSE_SURFACE_FLAGS_MAX] in TEXT
 
 
@@ -85,10 +85,10 @@ def test_the_serialiser_figures_print_the_claims() -> None:
 
 def test_the_limits_paragraph_prints_the_claims() -> None:
     sets, free, slip = claims.POLACH_SETS, claims.POLACH_SETS_K_S_FREE, claims.SLIP_CONTROL
-    assert f"misses the limit by {sets.low * 100:.0f}–{sets.high * 100:.0f} %" in TEXT
+    assert f"is within {sets.low * 100:.2f}–{sets.high * 100:.2f} %" in TEXT
     assert all(f"`{name}`" in TEXT or f"`simulate {name}`" in TEXT for name in sets.scenarios)
-    assert f"brings the wet sweeps to {percent(free.low, 1)}" in TEXT
-    assert f"its error can reach {slip.low * 100:.0f}–{slip.high * 100:.0f} %" in TEXT
+    assert f"brings the wet sweeps to {free.low * 100:.2f}–{free.high * 100:.2f} %" in TEXT
+    assert f"its error can reach {percent(slip.high, 0)}" in TEXT
 
 
 def _functions(path: Path) -> dict[str, str]:
