@@ -139,9 +139,7 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
         100,
         runtime=True,
     ),
-    ConfigKey(
-        "max_vehicle_speed", 120.0, "m/s", "plausibility: fastest the rig runs", 1.0, 1000.0
-    ),
+    ConfigKey("max_vehicle_speed", 120.0, "m/s", "plausibility: fastest the rig runs", 1.0, 1000.0),
     ConfigKey(
         "max_vehicle_acceleration",
         10.0,
