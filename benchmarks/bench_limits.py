@@ -76,7 +76,7 @@ def main() -> int:
             failed |= not ok
             print(
                 f"{name:30s} {figure.slip_area_ratio:15g} {figure.figure:24s} {value:9.2%}  "
-                f"[{low:.2%}, {high:.2%}] (README {figure.low:.1%}-{figure.high:.1%}) "
+                f"[{low:.2%}, {high:.2%}] (README {figure.low:.2%}-{figure.high:.2%}) "
                 f"{'ok' if ok else 'MISSED'}",
                 flush=True,
             )
