@@ -104,9 +104,16 @@ test: $(DEV_STAMP) $(MSGS_STAMP)
 	$(RUFF) check $(LINT_PATHS)
 	$(RUFF) format --check $(LINT_PATHS)
 	$(PY) -m mypy
-	$(PY) -m pytest -q $(PYTEST_ARGS) || { rc=$$?; \
+	$(PY) -m pytest -q -m "not loop_acceptance" $(PYTEST_ARGS) || { rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; fi; \
 	  exit $$rc; }
+
+# make acceptance-loop: issue 13's acceptance (analyze on long simulated recordings with
+# several effects, a late channel, a surface change; --auto-effects), minutes per case, so
+# not part of make test; exits non-zero while a target is missed.
+.PHONY: acceptance-loop
+acceptance-loop: $(DEV_STAMP)
+	$(PY) -m pytest -q -m loop_acceptance test/analysis
 
 bench: $(DEV_STAMP)
 	@shopt -s nullglob; benches=(benchmarks/bench_*.py); \

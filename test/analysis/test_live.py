@@ -24,6 +24,7 @@ def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return simulate_to_bag("sweep_with_cleaning", tmp_path_factory.mktemp("live") / "rec")
 
 
+@pytest.mark.loop_acceptance
 def test_auto_effects_bring_the_last_third_within_3_percent(
     recording: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

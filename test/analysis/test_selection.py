@@ -14,6 +14,8 @@ from wheel_rail_adhesion.analysis.report import run_analysis
 from wheel_rail_adhesion.sim.scenarios import get_scenario
 from wheel_rail_adhesion.sim.simulate import simulate_to_bag
 
+pytestmark = pytest.mark.loop_acceptance
+
 CASES: dict[str, tuple[str, dict[str, Any]]] = {
     # cleaning and a worn wheel (1.2 mm on R = 0.46 m) together
     "two_effects": (
