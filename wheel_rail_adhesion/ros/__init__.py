@@ -7,6 +7,7 @@ Modules:
     node: the ``adhesion_estimator`` node (topics in, the estimator, topics out).
     slip_controller: the reference slip controller node on the published estimate.
     rig_node: the closed-loop simulated rig as a node.
+    spin: the console scripts' run-until-shutdown of one node.
 
 May import: rclpy, rcl_interfaces, builtin_interfaces, std_msgs, sensor_msgs,
 geometry_msgs, diagnostic_msgs, rosgraph_msgs, wheel_rail_adhesion_msgs; every subpackage
@@ -19,5 +20,6 @@ __all__ = [
     "parameters",
     "rig_node",
     "slip_controller",
+    "spin",
     "startup",
 ]

@@ -30,7 +30,6 @@ from typing import Any
 import numpy as np
 import rclpy
 from geometry_msgs.msg import TwistStamped
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -42,6 +41,7 @@ from wheel_rail_adhesion.estimation.samples import (
     stamp_to_seconds,
 )
 from wheel_rail_adhesion.ros.conversion import joint_state_message, twist_message
+from wheel_rail_adhesion.ros.spin import spin_node
 from wheel_rail_adhesion.sim.closed_loop import DEMO_SCENARIOS, LoopPlant, WetPatches
 from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG
 from wheel_rail_adhesion.sim.sensors import SensorSuite
@@ -165,22 +165,8 @@ class RigNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Console script ``wsp_rig``: init, spin until shutdown, clean up."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = RigNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as err:
-        print(f"{NODE_NAME}: error: {err}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    """Console script ``wsp_rig``: spin the node until shutdown."""
+    return spin_node(RigNode, NODE_NAME, args)
 
 
 if __name__ == "__main__":

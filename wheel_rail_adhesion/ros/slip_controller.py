@@ -21,9 +21,7 @@ import math
 import sys
 from typing import Any
 
-import rclpy
 from geometry_msgs.msg import TwistStamped
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -39,6 +37,7 @@ from wheel_rail_adhesion.estimation.samples import (
 )
 from wheel_rail_adhesion.ros.conversion import joint_state_message
 from wheel_rail_adhesion.ros.rig_node import COMMAND_TOPIC
+from wheel_rail_adhesion.ros.spin import spin_node
 
 NODE_NAME = "slip_controller"
 QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=100)
@@ -126,22 +125,8 @@ class SlipControllerNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Console script ``slip_controller``: init, spin until shutdown, clean up."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SlipControllerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as err:
-        print(f"{NODE_NAME}: error: {err}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    """Console script ``slip_controller``: spin the node until shutdown."""
+    return spin_node(SlipControllerNode, NODE_NAME, args)
 
 
 if __name__ == "__main__":
