@@ -86,7 +86,15 @@ def test_output_bytes_are_the_cdr_rclpy_writes_and_always_the_same() -> None:
 @pytest.mark.parametrize("status", sorted(ESTIMATE_STATUS))
 def test_estimate_message_round_trips_every_field_exactly(status: str) -> None:
     """What an rclpy subscriber of adhesion_estimate receives: every field typed."""
-    estimate = replace(ESTIMATE, status=status, surface_change=True, creepage_offset=-0.0021)
+    estimate = replace(
+        ESTIMATE,
+        status=status,
+        surface_change=True,
+        creepage_offset=-0.0021,
+        effects=("thermal", "cleaning"),
+        calibration_names=("thermal_time_constant", "brake_torque_delay"),
+        calibration_values=(2.5, 0.043),
+    )
     msg = deserialize_message(serialize(estimate_message(estimate)), AdhesionEstimateMsg)
     assert msg.axle == msg.header.frame_id == "wheelset_1"
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (1765500110, 123456717)
@@ -95,11 +103,9 @@ def test_estimate_message_round_trips_every_field_exactly(status: str) -> None:
     assert msg.friction_law == "polach_exponential" and msg.law_probability == 1.0
     assert msg.status == getattr(AdhesionEstimateMsg, f"STATUS_{status.upper()}")
     assert msg.creepage_offset == -0.0021 and msg.surface_change is True
-    assert (list(msg.effects), list(msg.calibration_names), len(msg.calibration_values)) == (
-        [],
-        [],
-        0,
-    )
+    assert list(msg.effects) == ["thermal", "cleaning"]
+    assert list(msg.calibration_names) == ["thermal_time_constant", "brake_torque_delay"]
+    assert list(msg.calibration_values) == [2.5, 0.043]
     assert estimates_from_message(msg) == [estimate]
 
 

@@ -7,10 +7,15 @@ from dataclasses import replace
 import claims
 import numpy as np
 import pytest
-from conftest import BAGS, RECORDINGS, clean_run, recording_samples, run_estimator
+from conftest import BAGS, RECORDINGS, clean_run, recording_samples, rig_of, run_estimator
 
 from wheel_rail_adhesion.bag.truth import limit_errors, load_truth, score_limits
-from wheel_rail_adhesion.estimation.estimator import AdhesionEstimate, AxleStatus, EstimatorConfig
+from wheel_rail_adhesion.estimation.estimator import (
+    AdhesionEstimate,
+    AdhesionEstimator,
+    AxleStatus,
+    EstimatorConfig,
+)
 from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, WHEEL_SPEED
 
 LAWS = ("polach_exponential", "auto")
@@ -166,3 +171,36 @@ def test_the_water_is_reported_as_a_change_of_surface() -> None:
     assert in_window.size <= claims.SURFACE_FLAGS_IN_WINDOW_MAX
     false = flagged.size - in_window.size  # before the water, or long after it
     assert false <= claims.FALSE_SURFACE_FLAGS_MAX, flagged
+
+
+def test_every_estimate_names_the_effects_and_calibrations_in_use() -> None:
+    """What a controller reads in the typed message's effects / calibration_* fields: the
+    model the estimate was made with (the plain model's estimates carry none)."""
+    name = "rig_dry_120kmh"
+    samples = recording_samples(name)[:2000]
+    thermal = {"thermal_sensitivity": 2e-6, "thermal_time_constant": 2.0}
+    config = EstimatorConfig(
+        effects=("thermal",),
+        effect_parameters=thermal | {"thermal_onset_power": 1.5e4},
+        brake_torque_delay=0.04,
+    )
+    estimator = AdhesionEstimator(rig_of(name), config)
+    modelled = estimates(out for s in samples for out in estimator.add(s))
+    assert modelled and {
+        (e.effects, e.calibration_names, e.calibration_values) for e in modelled
+    } == {
+        (
+            ("thermal",),
+            (
+                "thermal_sensitivity",
+                "thermal_time_constant",
+                "thermal_onset_power",
+                "brake_torque_delay",
+            ),
+            (2e-6, 2.0, 1.5e4, 0.04),
+        )
+    }
+    plain = estimates(run_estimator(name, samples)[0])
+    assert plain and all(
+        e.effects == e.calibration_names == e.calibration_values == () for e in plain
+    )

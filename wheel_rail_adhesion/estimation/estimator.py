@@ -156,6 +156,7 @@ class _Axle:
         self.bank = LawBank(curves, config.filter)
         self.effects = [EFFECTS[n] for n in config.effects if EFFECTS[n].changes_prediction]
         self.effect_parameters = dict(config.effect_parameters)
+        self.model_in_use = _model_in_use(config)
 
     def adopt(
         self, rig: RigParameters, config: EstimatorConfig, states: Mapping[str, float], stamp: float
@@ -249,7 +250,24 @@ class _Axle:
             status,
             surface_change,
             offset,
+            *self.model_in_use,
         )
+
+
+def _model_in_use(
+    config: EstimatorConfig,
+) -> tuple[tuple[str, ...], tuple[str, ...], tuple[float, ...]]:
+    """(effects, calibration names, calibration values) of ``config`` as an estimate
+    reports them: the declared effects in order; the parameters of those effects, then the
+    non-zero channel delays [s], by key name."""
+    keys = [
+        k for name in config.effects for k in EFFECTS[name].keys if k in config.effect_parameters
+    ]
+    calibrations = {k: float(config.effect_parameters[k]) for k in keys}
+    for key in CHANNEL_DELAY_KEYS.values():
+        if delay := float(getattr(config, key)):
+            calibrations[key] = delay
+    return config.effects, tuple(calibrations), tuple(calibrations.values())
 
 
 class AdhesionEstimator:

@@ -28,7 +28,11 @@ class AdhesionEstimate:
     creepage_offset: the free-rolling creepage of the wheel on the declared radius [-], e/(1+e)
     for a rolling-radius error e = R_true/R - 1 learnt online (0 until learnt). ``creepage``,
     ``adhesion`` and ``optimal_creepage`` are on the declared radius (as measured, as a
-    controller measures them); the limit is on the calibrated one (mu / (1 + e)).
+    controller measures them); the limit is on the calibrated one (mu / (1 + e));
+    effects: the effects the model carries (names of :mod:`wheel_rail_adhesion.physics.effects`,
+    empty for the plain model); calibration_names, calibration_values: the further calibrated
+    parameters in use (the effects' parameters and the non-zero channel stamping delays, by
+    key name as in model.yaml), each value in its parameter's SI unit.
     """
 
     stamp: float
@@ -45,6 +49,9 @@ class AdhesionEstimate:
     status: str
     surface_change: bool = False
     creepage_offset: float = 0.0
+    effects: tuple[str, ...] = ()
+    calibration_names: tuple[str, ...] = ()
+    calibration_values: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
