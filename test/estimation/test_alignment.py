@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from wheel_rail_adhesion.estimation.alignment import InputAligner
@@ -210,3 +211,34 @@ def test_a_dead_wheel_speed_sensor_holds_no_memory_for_an_hour() -> None:
         tracemalloc.stop()
     assert growth <= 1_000_000, f"{growth / 1e6:.2f} MB in 50 min of data"
     assert len(al._vehicle.stamps) < 100 and len(al._torque["a2"].stamps) < 100
+
+
+def test_many_axles_release_exactly_what_trying_every_axle_releases() -> None:
+    """Eight axles with jittered, dropped, duplicated and reordered samples, a late vehicle
+    speed, a silent torque and an axle silent through the vehicle speed's gap (its last
+    wheel speed is released by the others' clock alone): after each add() no axle holds
+    a sample that trying it would release."""
+    rng = np.random.default_rng(7)
+    axles = [f"a{i}" for i in range(8)]
+    samples = []
+    for k in range(1500):
+        t = k * 0.005
+        if k % 2 == 0 and not 400 <= k < 480:  # vehicle speed at 100 Hz, a 0.4 s gap
+            samples.append(speed(t + rng.normal(0, 0.001), 30.0 + 0.01 * k))
+        for i, axle in enumerate(axles):
+            if i == 5 and 420 <= k < 600:  # axle a5 silent while the vehicle speed is
+                continue
+            if rng.random() < 0.97:
+                samples.append(wheel(t + rng.normal(0, 0.0015), 70.0 - 0.01 * i, axle))
+            if rng.random() < 0.95 and not (i == 3 and 900 <= k < 1100):
+                samples.append(torque(t + rng.normal(0, 0.0015), 100.0 * i, axle))
+    order = np.arange(len(samples)) + rng.normal(0, 3.0, len(samples))  # local reordering
+    stream = [samples[i] for i in np.argsort(order)]
+    stream[100:100] = stream[90:95]  # duplicates
+    aligner = InputAligner(axles, alignment_delay=0.02)
+    released = []
+    for s in stream:
+        released += aligner.add(s).aligned
+        # nothing is left that trying every waiting axle would release now
+        assert [a for axle in axles for a in aligner._emit(axle)] == []
+    assert len(released) > 0.9 * 1500 * 8

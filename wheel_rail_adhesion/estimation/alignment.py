@@ -147,6 +147,12 @@ class InputAligner:
     drops what lies before ``clock - backward_jump`` (keeping the one sample that brackets
     it: nothing older can be asked for, an older wheel-speed sample is refused), so a dead
     sensor holds back no other channel's history; MAX_HISTORY caps each channel.
+
+    A sample tries to release waiting wheel-speed samples of its own axle only, unless it
+    is a vehicle speed (every axle waits on it) or the data clock has passed
+    ``_next_release``: a lower bound on when any other axle's oldest waiting sample is
+    released by waiting alone (its stamp + ``alignment_delay``). So the work per sample
+    does not grow with the number of axles; what is emitted is the same.
     """
 
     def __init__(
@@ -180,6 +186,7 @@ class InputAligner:
         self._last_emitted = dict.fromkeys(self.axles, -math.inf)
         self._backward_run: list[tuple[str, str | None, float]] = []
         self._until_trim = TRIM_INTERVAL
+        self._next_release = -math.inf
 
     def last_wheel_speed_stamp(self, axle: str) -> float:
         """Stamp [s] of the newest wheel-speed sample emitted or pending for ``axle``."""
@@ -207,9 +214,13 @@ class InputAligner:
         if self._until_trim <= 0:
             self._trim()
         aligned: list[AlignedSample] = []
-        for axle, pending in self._pending.items():  # a newer stamp may release waiting samples
-            if pending.stamps:
-                aligned += self._emit(axle)
+        if sample.channel == VEHICLE_SPEED or not self.clock < self._next_release:
+            self._next_release = math.inf  # every waiting axle is tried: _emit lowers it
+            for axle, pending in self._pending.items():
+                if pending.stamps:
+                    aligned += self._emit(axle)
+        elif self._pending[sample.axle].stamps:  # type: ignore[index]
+            aligned = self._emit(sample.axle)  # type: ignore[arg-type]
         return AlignerResult(aligned, reset=reset) if aligned or reset else _NOTHING
 
     def _continues_restart(self, sample: Sample) -> bool:
@@ -230,6 +241,7 @@ class InputAligner:
     def flush(self) -> list[AlignedSample]:
         """Emit everything still pending (end of a recording), holding the last values."""
         out: list[AlignedSample] = []
+        self._next_release = math.inf
         for axle in self.axles:
             out.extend(self._emit(axle, final=True))
         return out
@@ -279,6 +291,8 @@ class InputAligner:
             del pending.stamps[0]
             del pending.values[0]
             self._last_emitted[axle] = t
+        if pending.stamps:
+            self._next_release = min(self._next_release, pending.stamps[0] + self.alignment_delay)
         if out:
             horizon = out[-1].stamp - self.stale_timeout - self.alignment_delay
             torque.forget_before(horizon)
