@@ -157,6 +157,23 @@ def test_one_channel_lagging_far_behind_does_not_reset() -> None:
     assert not any(r.reset for r in results)
 
 
+def test_two_channels_delivered_late_while_the_third_runs_on_do_not_reset() -> None:
+    """A consumer's backlog: wheel speed and brake torque arrive interleaved more than
+    backward_jump behind the vehicle speed, which keeps coming at the clock. Refused as
+    stale, never a restarted clock; once the vehicle speed comes from behind too, it is."""
+    al = InputAligner(["a1"], backward_jump=1.0)
+    feed(al, [speed(100.0, 30.0), torque(100.0, 1.0), wheel(100.01)])
+    results = []
+    for k in range(1, 40):
+        results += [al.add(wheel(98.0 + 0.005 * k)), al.add(torque(98.0 + 0.005 * k, 1.0))]
+        if k % 8 == 0:
+            al.add(speed(100.0 + 0.01 * k, 30.0))
+    assert {r.rejected for r in results} == {"stale_stamp"}
+    assert not any(r.reset for r in results)
+    looped = [al.add(s) for s in (wheel(0.005), torque(0.005, 1.0), speed(0.006, 30.0))]
+    assert [r.reset for r in looped] == [False, False, True]
+
+
 def test_vehicle_speed_serves_every_axle() -> None:
     al = InputAligner(["a1", "a2"])
     out = feed(

@@ -273,17 +273,18 @@ def drained(probe: Probe, since: int, at_least: int) -> bool:
     return len(counts) == 3 and counts[0] >= at_least and len(set(counts)) == 1
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="after the stale flood the node counts one time jump (time_jumps 1, resets 0) "
-    "that the plausibility gate should not declare; seen in 2 of 3 runs",
-)
 def test_bad_inputs_are_reported_and_the_node_carries_on(probe: Probe, start_node) -> None:
+    """Every kind of bad input is counted and reported; nothing resets the estimator.
+
+    The recording goes in at PACE: rclpy's executor takes one message per ready topic in
+    turn, so at 8x real time this 2-core machine's node fell behind on the two 200 Hz topics
+    (wheel speed and brake torque arriving over 1 s of data behind the vehicle speed, the
+    queue overflowing and the NaN message with it) — a load test, which bench_faults is."""
     node = start_node("diagnostics_period:=0.2")
     messages = recorded_messages(5.0)
     before = [m for m in messages if m[0] < messages[0][0] + 3.0]
     after = messages[len(before) :]
-    probe.replay(before, pace=4 * PACE)
+    probe.replay(before, pace=PACE)
     wait_for(lambda: probe.limit_count() > 0, 10, "first estimates")
     t = before[-1][0]
     diag_start = len(probe.diagnostics_after(0))
@@ -322,7 +323,7 @@ def test_bad_inputs_are_reported_and_the_node_carries_on(probe: Probe, start_nod
     assert node.alive(), node.output()
 
     count = probe.limit_count()
-    probe.replay(after, pace=4 * PACE)
+    probe.replay(after, pace=PACE)
     wait_for(lambda: probe.limit_count() > count + 50, 10, "estimates after the bad inputs")
     wait_for(lambda: len(probe.diagnostics_after(diag_start)) > 3, 5, "diagnostics")
     errors = error_messages(probe.diagnostics_after(diag_start))

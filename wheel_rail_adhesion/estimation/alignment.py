@@ -120,8 +120,9 @@ BACKWARD_JUMP = 1.0
 """Default ``backward_jump`` [s]: samples this far behind the data clock may mean a
 restarted clock."""
 JUMP_CONFIRMATION = 3
-"""Distinct samples in a row, stamps running forward and from more than one channel, behind
-the data clock by more than ``backward_jump``, that confirm a restarted clock."""
+"""Distinct samples in a row, stamps running forward, behind the data clock by more than
+``backward_jump``, that confirm a restarted clock when they come from more than one channel
+and from every channel live at the old clock."""
 
 
 def default_backward_jump(stale_timeout: float, alignment_delay: float) -> float:
@@ -138,7 +139,8 @@ class InputAligner:
     ``stale_timeout`` [s]: the oldest a held value, or the widest gap interpolated across,
     may be. ``backward_jump`` [s]: samples this much older than the data clock are taken
     as a restarted clock (a looping bag) once ``JUMP_CONFIRMATION`` distinct ones with
-    forward-running stamps, from more than one channel, come in a row; others are refused
+    forward-running stamps, from more than one channel and from each channel still live
+    at the old clock, come in a row; others are refused
     as ``stale_stamp``, so neither one badly stamped message, nor a flood of one stale
     message, nor one channel lagging far behind the others can wipe the state. None means
     :func:`default_backward_jump` of the timing.
@@ -226,8 +228,10 @@ class InputAligner:
     def _continues_restart(self, sample: Sample) -> bool:
         """Whether ``sample``, far behind the data clock, confirms a restarted clock: the
         JUMP_CONFIRMATION-th in a row of distinct samples whose stamps run forward, from
-        more than one channel. Neither a flood of one stale message nor the backlog of one
-        lagging channel (its samples come between the others' current ones) does."""
+        more than one channel and from every channel still live at the old clock. Neither
+        a flood of one stale message, nor the backlog of one lagging channel (its samples
+        come between the others' current ones), nor two channels delivered late while the
+        third runs on does."""
         key = (sample.channel, sample.axle, sample.stamp)
         run = self._backward_run
         if run and key != run[-1] and sample.stamp >= run[-1][2]:
@@ -236,7 +240,24 @@ class InputAligner:
                 del run[: len(run) - _RUN_CAP]
         else:
             self._backward_run = run = [key]
-        return len(run) >= JUMP_CONFIRMATION and len({k[0] for k in run}) > 1
+        if len(run) < JUMP_CONFIRMATION:
+            return False
+        channels = {k[0] for k in run}
+        return len(channels) > 1 and channels >= self._live_channels()
+
+    def _live_channels(self) -> set[str]:
+        """The channels heard from within ``stale_timeout`` of the data clock: a restarted
+        clock restarts every one of them, while a channel that keeps arriving at the old
+        clock shows that the others are only delivered late (a consumer's backlog)."""
+        horizon = self.clock - self.stale_timeout
+        live = set()
+        if self._vehicle.stamps and self._vehicle.stamps[-1] >= horizon:
+            live.add(VEHICLE_SPEED)
+        if any(c.stamps and c.stamps[-1] >= horizon for c in self._torque.values()):
+            live.add(BRAKE_TORQUE)
+        if any(self.last_wheel_speed_stamp(a) >= horizon for a in self.axles):
+            live.add(WHEEL_SPEED)
+        return live
 
     def flush(self) -> list[AlignedSample]:
         """Emit everything still pending (end of a recording), holding the last values."""
