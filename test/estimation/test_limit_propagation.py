@@ -137,11 +137,6 @@ def propagator_grid(curve: CreepCurve) -> np.ndarray:
     return LimitPropagator(curve)._grid
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="limit_propagation._parabolic_peak: at a vertex clipped to the grid's end it "
-    "returns m + (r - l)/4, the vertex formula, not the parabola's value r there",
-)
 def test_a_curve_rising_to_the_grid_end_has_its_last_grid_value_as_limit() -> None:
     curve = CreepCurve("coulomb", CONTACT)
     u = _unbounded(curve, {"c": 0.3, "k_A": 0.7, "k_S": 0.25})

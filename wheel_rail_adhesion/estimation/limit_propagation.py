@@ -123,9 +123,12 @@ def sigma_points(mean: Array, cov: Array, spread: float) -> Array:
 @njit(cache=True)
 def _parabolic_peak(mu: Array, creepage: Array, best: int, log_step: float) -> tuple[float, float]:
     """Vertex of the parabola (in ln s) through the grid maximum ``best`` and its two
-    neighbours (an end point takes its inner neighbour's stencil): offset
-    d = (l - r) / (2 (l - 2m + r)) steps, limited to one step, value m - (l - r) d / 4."""
-    i = min(max(best, 1), len(mu) - 2)
+    neighbours: offset d = (l - r) / (2 (l - 2m + r)) steps, limited to one step, value
+    m - (l - r) d / 4. A maximum at an end of the grid is no vertex (the curve still rises
+    at the last creepage, or falls from the first): the end point itself."""
+    if best == 0 or best == len(mu) - 1:
+        return mu[best], creepage[best]
+    i = best
     left, mid, right = mu[i - 1], mu[i], mu[i + 1]
     slope = left - right
     curvature = min(left - 2.0 * mid + right, -1e-300)  # <= 0 at a grid maximum
