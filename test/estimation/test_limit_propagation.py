@@ -124,11 +124,12 @@ def test_a_law_constant_in_sliding_speed_broadcasts_to_the_grid() -> None:
         _unbounded(curve, params), np.eye(curve.dim) * 1e-12, 30.0
     )
     # Coulomb's curve never falls: the limit lies at the grid's last creepage, just below c,
-    # between the curve's own numpy values at the last two grid points
+    # the curve's own numpy value there (to the rounding of the compiled kernel)
     assert lim.optimal_creepage == pytest.approx(0.4)
     grid = propagator_grid(curve)
     last_two = curve.adhesion(_unbounded(curve, params), grid[-2:], 30.0)
-    assert last_two[0] < lim.adhesion_limit <= last_two[1] < 0.3
+    assert last_two[0] < last_two[1] < 0.3
+    assert lim.adhesion_limit == pytest.approx(last_two[1], rel=1e-9)
     assert lim.adhesion_limit_std < 1e-5
 
 
