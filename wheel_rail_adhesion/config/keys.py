@@ -72,7 +72,7 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
         "k_S/k_A; <= 0 estimates k_S separately",
         -1.0,
         1.0,
-        provenance="issue 12 item 4: on Polach's published sets (k_S = 0.4 k_A dry, 0.33 wet; "
+        provenance="on Polach's published sets (k_S = 0.4 k_A dry, 0.33 wet; "
         "simulated sweep_dry_120, sweep_wet_200, sweep_no_effect) the tie k_S = k_A missed "
         "the limit by 8-13 % with coverage 25-34 %; k_S estimated: 0.04-0.3 %, coverage 100 %; "
         "bundled recordings dry/wet/dry-to-wet 0.29/0.20/0.57 % (tie: 0.35/0.26/2.45 %)",
@@ -186,7 +186,7 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
         "-",
         "learn the rolling-radius error while the wheelset rolls freely (WSP diameter "
         "compensation, EN 15595) and correct creepage and adhesion with it",
-        provenance="issue 12: radius errors of -1.6 and +-3 mm on simulated sweeps "
+        provenance="radius errors of -1.6 and +-3 mm on simulated sweeps "
         "(sweep_dry_120 with creepage_offset) bent the limit by 30-120 % uncorrected",
     ),
     ConfigKey(
@@ -196,7 +196,7 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
         "largest |R_true/R - 1| the radius calibration applies",
         0.0,
         0.2,
-        provenance="issue 12's bound (+-3 % of the radius, +-14 mm at R = 0.46 m); the "
+        provenance="+-3 % of the radius (+-14 mm at R = 0.46 m); the "
         "simulated radius errors tested are +-3 mm (+-0.65 %)",
     ),
     ConfigKey(

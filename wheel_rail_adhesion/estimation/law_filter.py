@@ -57,11 +57,11 @@ _CREEPAGE_STEP = 1e-6
 CHANGE_HOLDOFF = 1.0
 """Time after a change of surface during which outliers do not count towards another [s]:
 the re-opened filter is still learning the new curve, and its outliers then are its own
-settling, not another surface (issue 12: cascades of 30-110 changes within seconds)."""
+settling, not another surface (without it: cascades of 30-110 changes within seconds)."""
 CHANGE_MIN_CREEPAGE = 1e-3
 """|s| below which outliers do not count towards a change of surface [-]: a tenth of the
 smallest optimal creepage of Polach's sets on the bundled rig (wet, ~0.01), where the curve
-is still on Kalker's initial slope and tells the friction little (issue 12: false changes at
+is still on Kalker's initial slope and tells the friction little (without it: false changes at
 braking onset)."""
 
 

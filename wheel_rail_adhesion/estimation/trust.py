@@ -57,13 +57,13 @@ BRACKET_SPREAD = 0.01
 """Relative std of a bracketed peak beyond its measurement sigma [-]: how far the true
 peak may lie from the highest adhesion measured on the way through it (the sweep's step
 between measurements, a drift of the surface since). Chosen on the simulated sweeps
-sweep_dry_120 and sweep_no_effect (median errors 0.2-0.4 %, issue 18's sharpness)."""
+sweep_dry_120 and sweep_no_effect (median errors 0.2-0.4 %, sigma within the sharpness target)."""
 BRACKET_DRIFT = 0.012
 """Relative std a bracketed peak gains per sqrt(s) since the rails last showed it [1/sqrt(s)]
 (a random walk of the surface, as the filters' ``parameter_drift``): frictional heating
 lowered the simulated dry peak by 13 % within 8 s at s = 0.3 (sweep_with_thermal), a
 drift the bracket cannot see until the creepage comes back. Chosen between that case's
-coverage and the clean sweeps' sharpness (issue 18: sigma <= 5 % of the limit)."""
+coverage and the clean sweeps' sharpness (sigma <= 5 % of the limit)."""
 DEMONSTRATION_SIGMAS = 2.0
 """Measurement sigmas taken off |mu| before it counts as demonstrated [-] (~98 % one-sided)."""
 DEMONSTRATION_RUN = 3

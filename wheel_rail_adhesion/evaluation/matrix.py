@@ -2,7 +2,7 @@
 
 Each :class:`MatrixScenario` is a plain value (picklable, for worker processes and Dask)
 that builds its :class:`~wheel_rail_adhesion.sim.simulator.SimulationConfig` on demand. The
-axes (issue 12, item 6):
+axes:
 
 - speed 80-300 km/h; surface dry, wet, dry->wet, wet->dry (supply change at 40 % of the
   test); braking (s > 0) and traction (s < 0, the motor drives the wheel);
@@ -24,8 +24,8 @@ wet sweeps at every speed of the part: 55 runs per part.
 The ``tune`` part runs on the bundled rig sheet at 80/140/200/260 km/h with seeds from
 1000; the ``accept`` part on three other sheets (wheel radius, load and semi-axes varied)
 at 100/160/230/300 km/h with seeds from 2000, so that defaults tuned on one are accepted
-on the other (issue 18). A scenario is ``clean`` when the rig has no effect the
-estimator's model lacks and the noise is x1 (issue 18's sharpness targets apply there).
+on the other. A scenario is ``clean`` when the rig has no effect the
+estimator's model lacks and the noise is x1 (the sharpness targets apply there).
 """
 
 from __future__ import annotations
@@ -86,7 +86,7 @@ PART_SEED = {"tune": 1000, "accept": 2000}
 
 RADIUS_ERROR = 0.003
 """Rolling-radius error of the creepage-offset scenarios [m] (a worn or mis-declared
-wheel; issue 12: +-3 mm)."""
+wheel: +-3 mm)."""
 DELAYS = {
     "delay_wheel_15ms": ("wheel_speed", 0.015),
     "delay_wheel_50ms": ("wheel_speed", 0.050),

@@ -13,8 +13,8 @@ then on, at the true values interpolated to the estimates' stamps:
   after which the limit stays within 5 % of the new truth until the next change or the
   end [s]; the worst change is reported, inf when the limit never settles, NaN without a
   change;
-- ``sharpness``: median sigma / mu_max_est [-] (issue 18: a sigma can be honest by being
-  wide);
+- ``sharpness``: median sigma / mu_max_est [-] (a sigma can be honest by being wide, and
+  useless);
 - ``z_spread``: standard deviation of the normalised errors (mu_max_est - mu_max)/sigma
   [-]; 1 for a calibrated Gaussian sigma, below 1 when sigma is wider than the errors;
 - ``z_mean``: their mean (bias in sigmas).
@@ -22,8 +22,8 @@ then on, at the true values interpolated to the estimates' stamps:
 The published limit is the magnitude of the peak (positive in braking and in traction),
 compared with the truth's peak magnitude.
 
-Acceptance (:func:`verdict`): issue 12 - coverage >= 90 %, median error <= 5 %, refuted
-<= 1 %; issue 18 - sharpness <= 5 % on clean runs and <= 15 % on every run, z spread in
+Acceptance (:func:`verdict`): trust - coverage >= 90 %, median error <= 5 %, refuted
+<= 1 %; sharpness - sharpness <= 5 % on clean runs and <= 15 % on every run, z spread in
 [0.5, 1.5] on clean runs.
 """
 
@@ -147,7 +147,7 @@ def follow_time(stamps: Array, relative_error: Array, change_stamps: tuple[float
 
 @dataclass(frozen=True)
 class Verdict:
-    """Pass/fail of one run: issue 12's and issue 18's acceptance, and what failed."""
+    """Pass/fail of one run: the trust and the sharpness acceptance, and what failed."""
 
     trust: bool
     sharp: bool

@@ -128,10 +128,10 @@ def table_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -> 
 def _acceptance_text() -> str:
     low, high = Z_SPREAD_RANGE
     return (
-        "After the peak was first approached (true |s| > s_opt/2). Acceptance: issue 12 - "
+        "After the peak was first approached (true |s| > s_opt/2). Acceptance: trust - "
         f"truth inside ±2σ ≥ {COVERAGE_MIN:.0%}, median error ≤ {MEDIAN_ERROR_MAX:.0%}, "
         f"refuted limits (limit + 2σ below the adhesion transmitted) ≤ {REFUTED_MAX:.0%}; "
-        f"issue 18 - median σ ≤ {SHARPNESS_CLEAN_MAX:.0%} of the limit on clean runs (no "
+        f"sharpness - median σ ≤ {SHARPNESS_CLEAN_MAX:.0%} of the limit on clean runs (no "
         f"effect, noise ×1) and ≤ {SHARPNESS_MAX:.0%} on every run, spread of error/σ in "
         f"[{low}, {high}] on clean runs. Follow: time after a surface change until the "
         "limit stays within 5 % of the new truth; changes flagged: surface changes the "
@@ -162,8 +162,7 @@ def summary_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -
         f"{len(rows)} simulated runs ({len(clean)} clean), default estimator, no model.yaml."
         + (f" {provenance}" if provenance else ""),
         "",
-        "| runs | pass all | issue 12 (trust) | issue 18 (sharp) | median error | "
-        "median ±2σ coverage | median σ/limit |",
+        "| runs | pass all | trust | sharp | median error | median ±2σ coverage | median σ/limit |",
         "|---|---|---|---|---|---|---|",
     ]
     groups: list[tuple[str, list[Row]]] = [("all", list(rows)), ("clean", clean)]
