@@ -7,7 +7,7 @@ from dataclasses import replace
 from typing import Any
 
 import pytest
-from conftest import recording_samples, rig_of
+from conftest import ESTIMATE, recording_samples, rig_of
 from rclpy.serialization import deserialize_message
 from wheel_rail_adhesion_msgs.msg import AdhesionEstimate as AdhesionEstimateMsg
 
@@ -151,22 +151,6 @@ def statuses(msg: Any) -> dict[str, tuple[str, str, dict[str, str]]]:
         s.hardware_id: (level_name(s.level), s.message, {kv.key: kv.value for kv in s.values})
         for s in msg.status
     }
-
-
-ESTIMATE = AdhesionEstimate(
-    stamp=1765500110.123456789,
-    axle="wheelset_1",
-    vehicle_speed=33.3,
-    creepage=0.0123,
-    adhesion=0.31,
-    adhesion_limit=0.3812423281140841,
-    adhesion_limit_std=0.009968497061739665,
-    optimal_creepage=0.007671224919859823,
-    optimal_creepage_std=0.00023603599476051872,
-    friction_law="polach_exponential",
-    law_probability=1.0,
-    status="ok",
-)
 
 
 def test_diagnostics_levels_say_what_is_wrong_per_axle() -> None:

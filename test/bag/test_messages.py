@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ESTIMATE
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.serialization import deserialize_message, serialize_message
@@ -35,22 +36,6 @@ from wheel_rail_adhesion.estimation.estimator import AdhesionEstimate
 from wheel_rail_adhesion.estimation.samples import (
     stamp_to_seconds,
 )
-
-ESTIMATE = AdhesionEstimate(
-    stamp=1765500110.123456789,
-    axle="wheelset_1",
-    vehicle_speed=33.3,
-    creepage=0.0123,
-    adhesion=0.31,
-    adhesion_limit=0.3812423281140841,
-    adhesion_limit_std=0.009968497061739665,
-    optimal_creepage=0.007671224919859823,
-    optimal_creepage_std=0.00023603599476051872,
-    friction_law="polach_exponential",
-    law_probability=1.0,
-    status="ok",
-)
-
 
 # --- outputs ---------------------------------------------------------------------------
 

@@ -24,12 +24,13 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
 import rclpy
+from conftest import wait_for
 from geometry_msgs.msg import TwistStamped
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -190,14 +191,6 @@ def recorded_inputs(bag: Path, span: float) -> list[tuple[float, str, Any]]:
             out.append((msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, channel, msg))
     out.sort(key=lambda m: m[0])
     return [m for m in out if m[0] < out[0][0] + span]
-
-
-def wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
-        time.sleep(0.05)
 
 
 @pytest.fixture

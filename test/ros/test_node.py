@@ -27,7 +27,7 @@ os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 import pytest
 import rclpy
 import yaml
-from conftest import BAGS, recording_samples
+from conftest import BAGS, recording_samples, wait_for
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped, Vector3Stamped
 from rclpy.context import Context
@@ -118,14 +118,6 @@ class Probe:
     def diagnostics_after(self, index: int) -> list[DiagnosticArray]:
         with self.lock:
             return list(self.diagnostics[index:])
-
-
-def wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
-        time.sleep(0.02)
 
 
 @pytest.fixture(scope="module")

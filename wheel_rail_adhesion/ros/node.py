@@ -37,7 +37,6 @@ from collections import Counter
 from collections.abc import Callable, Sequence
 from typing import Any
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped, Vector3Stamped
 from rcl_interfaces.msg import (
@@ -46,7 +45,6 @@ from rcl_interfaces.msg import (
 from rclpy.clock import ClockChange, JumpThreshold, TimeJump
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -80,6 +78,7 @@ from wheel_rail_adhesion.estimation.samples import (
 )
 from wheel_rail_adhesion.ros.conversion import sample_from_twist, samples_from_joint_state
 from wheel_rail_adhesion.ros.parameters import declare_parameters, tuning_values, validate_tuning
+from wheel_rail_adhesion.ros.spin import spin_node
 from wheel_rail_adhesion.ros.startup import (
     output_qos_for,
     params_files,
@@ -173,6 +172,12 @@ class AdhesionEstimatorNode(Node):
             f"estimating axles {', '.join(rig.axles)} with {config.friction_law}; inputs "
             f"{'reliable' if inputs_qos is RELIABLE_INPUT_QOS else 'sensor-data'} QoS"
         )
+
+    def destroy_node(self) -> None:
+        """Stop the live analysis worker (if any), then destroy the node."""
+        if self._live is not None:
+            self._live.close()
+        super().destroy_node()
 
     # -- parameters ---------------------------------------------------------------------
     def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
@@ -321,31 +326,21 @@ class AdhesionEstimatorNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Console script ``adhesion_estimator``: init, spin until shutdown, clean up."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = AdhesionEstimatorNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # Ctrl-C can shut the context down while the executor takes a message; rclpy then
-        # raises from the take ("Unable to convert call argument"). Only then is it noise.
-        if rclpy.ok():
-            raise
-    except (NodeConfigurationError, ParameterException) as err:
+    """Console script ``adhesion_estimator``: init, spin until shutdown, clean up; a
+    configuration the node refuses exits 2 with one line naming the params file."""
+
+    def describe(err: Exception) -> str:
         files = params_files(sys.argv if args is None else args)
         where = f" (params file {', '.join(files)})" if files else ""
-        print(f"{NODE_NAME}: error: {' '.join(str(err).split())}{where}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            if node._live is not None:
-                node._live.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+        return f"{' '.join(str(err).split())}{where}"
+
+    return spin_node(
+        AdhesionEstimatorNode,
+        NODE_NAME,
+        args,
+        refused=(NodeConfigurationError, ParameterException),
+        describe=describe,
+    )
 
 
 if __name__ == "__main__":
