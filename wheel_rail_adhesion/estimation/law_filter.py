@@ -41,7 +41,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from filterpy.kalman import ExtendedKalmanFilter
+from filterpy.kalman import KalmanFilter
 from numpy.typing import NDArray
 from scipy.stats import chi2
 
@@ -105,12 +105,24 @@ class FilterStep:
     surface_change: bool
 
 
+def _scalar_inverse(s: Array) -> Array:
+    """Inverse of the 1x1 innovation covariance: its reciprocal (filterpy's ``inv`` hook;
+    a general matrix inverse costs more than the rest of the update)."""
+    return 1.0 / s
+
+
 class LawFilter:
-    """The EKF of one creep curve (see module docstring)."""
+    """The EKF of one creep curve (see module docstring).
+
+    The update is filterpy's Kalman update on the measurement linearised at the mean,
+    z - h(x) + H x with H = dh/du: the extended Kalman filter's update, exactly, through a
+    :class:`~filterpy.kalman.KalmanFilter` (whose ``inv`` takes the scalar reciprocal).
+    """
 
     def __init__(self, curve: CreepCurve, settings: FilterSettings | None = None) -> None:
         self.curve = curve
-        self._ekf = ExtendedKalmanFilter(dim_x=curve.dim, dim_z=1)
+        self._ekf = KalmanFilter(dim_x=curve.dim, dim_z=1)
+        self._ekf.inv = _scalar_inverse
         n = curve.dim
         # rows of one vectorised evaluation: the mean, one forward step per parameter, and
         # the mean at a slightly larger creepage for the local slope dmu/ds
@@ -192,12 +204,7 @@ class LawFilter:
             self._outlier_run = 0 if step.accepted else 1
         if not step.accepted:  # Huber: raise R until the innovation sits on the gate
             r += step.innovation_var * (step.nis / self._gate - 1.0)
-        self._ekf.update(
-            np.array([m.adhesion]),
-            HJacobian=lambda _x: jac,
-            Hx=lambda _x: np.array([h]),
-            R=np.array([[r]]),
-        )
+        self._ekf.update(y + jac @ self._ekf.x, R=np.array([[r]]), H=jac)
         return step
 
     def _test(self, y: float, jac: Array, r: float) -> FilterStep:
