@@ -4,6 +4,7 @@ samples, the estimator's outputs as ROS messages, /diagnostics, truth files.
 Modules:
     facts: a recording's metadata and topics checked against the contract.
     reader: a recording folder read into time-ordered samples (``open_recording``).
+    cdr: the contract's two input layouts read straight from their CDR bytes.
     salvage: the intact part of a damaged MCAP file.
     writer: rosbag2 folders written (simulated recordings, output bags).
     messages: the estimator's outputs as messages, serialised once (node and replay).
@@ -15,6 +16,7 @@ May import: rosbags, numpy; :mod:`~wheel_rail_adhesion.estimation` (samples, out
 """
 
 __all__ = [
+    "cdr",
     "diagnostics",
     "facts",
     "messages",

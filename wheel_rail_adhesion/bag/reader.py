@@ -6,7 +6,10 @@ A recording is a rosbag2 folder (``mcap`` or ``sqlite3`` storage) holding three 
 :class:`~wheel_rail_adhesion.estimation.samples.Sample` objects on the sensor clock
 (``header.stamp``),
 sorted once by stamp, because the bag's receive order is jittered and the topics interleave.
-It uses rosbags only, never rclpy, so it runs without a ROS installation.
+It uses rosbags only, never rclpy, so it runs without a ROS installation. Messages of the
+contract's types in plain little-endian CDR are read field by field from their bytes
+(:mod:`~wheel_rail_adhesion.bag.cdr`, a fraction of the cost of a message object each);
+any other bytes go through rosbags' typestore, which decodes them or says they are broken.
 
 Failures are reported as :class:`RecordingError` with a one-line message naming the path and
 the problem. A damaged recording (truncated or corrupt storage file) is not thrown away: the
@@ -31,6 +34,7 @@ from typing import Any
 from rosbags.rosbag2 import Reader
 from rosbags.serde import SerdeError
 
+from wheel_rail_adhesion.bag.cdr import CdrLayoutError, joint_state_fields, twist_linear_x
 from wheel_rail_adhesion.bag.facts import check_metadata_text, check_topics, open_reader
 from wheel_rail_adhesion.bag.salvage import STORAGE_ERRORS, SalvageReader, one_line, scans_mcap
 from wheel_rail_adhesion.bag.writer import (
@@ -50,7 +54,7 @@ from wheel_rail_adhesion.contract import (
     WHEEL_SPEED,
 )
 from wheel_rail_adhesion.errors import IncompleteRecordingError, RecordingError
-from wheel_rail_adhesion.estimation.samples import Sample, stamp_to_seconds
+from wheel_rail_adhesion.estimation.samples import Sample, seconds_of, stamp_to_seconds
 
 __all__ = [
     "DEFAULT_TOPICS",
@@ -304,19 +308,18 @@ def _read_pass(reader: Reader, *, topic_of: Mapping[str, str]) -> _Pass:
             result.error = one_line(err)
             break
         topic = connection.topic
+        channel = channel_of[topic]
         result.read_per_topic[topic] += 1
         try:
-            message = typestore.deserialize_cdr(rawdata, connection.msgtype)
-        except SerdeError:
-            result.skipped[f"{topic}: undecodable message"] += 1
-            continue
-        _extract(
-            message,
-            channel=channel_of[topic],
-            topic=topic,
-            out=result.samples,
-            skipped=result.skipped,
-        )
+            fields = _decoded(rawdata, channel, connection.msgtype == EXPECTED_TYPES[channel])
+        except CdrLayoutError:  # not the plain layout: the typestore decodes it
+            try:
+                message = typestore.deserialize_cdr(rawdata, connection.msgtype)
+            except SerdeError:
+                result.skipped[f"{topic}: undecodable message"] += 1
+                continue
+            fields = _fields_of(message, channel)
+        _extract(*fields, channel=channel, topic=topic, out=result.samples, skipped=result.skipped)
     result.damage = [
         note
         for storage in getattr(reader.storage, "storages", ())
@@ -329,18 +332,45 @@ def _stamp_of(sample: Sample) -> float:
     return sample.stamp
 
 
+_Fields = tuple[float, Sequence[str], Sequence[float]]
+"""What the reader takes from a message: header.stamp [s], the axle names (none for the
+vehicle speed) and the channel's values."""
+
+
+def _decoded(rawdata: bytes, channel: str, contract_type: bool) -> _Fields:
+    """The fields of one message read from its CDR bytes (:mod:`.cdr`); CdrLayoutError
+    when it is not the contract's type or not its plain layout."""
+    if not contract_type:
+        raise CdrLayoutError("not the contract's message type")
+    if channel == VEHICLE_SPEED:
+        sec, nanosec, x = twist_linear_x(rawdata)
+        return seconds_of(sec, nanosec), (), (x,)
+    joint = joint_state_fields(rawdata, JOINT_STATE_FIELD[channel])
+    return seconds_of(joint.sec, joint.nanosec), joint.names, joint.values
+
+
+def _fields_of(message: Any, channel: str) -> _Fields:
+    """The fields of one message decoded by the typestore."""
+    stamp = stamp_to_seconds(message.header.stamp)
+    if channel == VEHICLE_SPEED:
+        return stamp, (), (message.twist.linear.x,)
+    return stamp, list(message.name), getattr(message, JOINT_STATE_FIELD[channel])
+
+
 def _extract(
-    message: Any,
+    stamp: float,
+    names: Sequence[str],
+    values: Sequence[float],
     *,
     channel: str,
     topic: str,
     out: list[Sample],
     skipped: Counter[str],
 ) -> None:
-    """Append the samples of one message to ``out``; count what is skipped and why."""
-    stamp = stamp_to_seconds(message.header.stamp)  # header.stamp [s]
+    """Append the samples of one message (header.stamp [s], axle names, values) to
+    ``out``; count what is skipped and why."""
     if channel == VEHICLE_SPEED:
-        value = float(message.twist.linear.x)
+        value = float(values[0])
         if math.isfinite(value):
             out.append(Sample(stamp=stamp, channel=channel, axle=None, value=value))
         else:
@@ -348,8 +378,6 @@ def _extract(
         return
 
     array = JOINT_STATE_FIELD[channel]
-    names = list(message.name)
-    values = getattr(message, array)
     if len(names) == 0:
         skipped[f"{topic}: empty name"] += 1
         return

@@ -26,6 +26,7 @@ __all__ = [
     "WHEEL_SPEED",
     "Sample",
     "Stamp",
+    "seconds_of",
     "stamp_to_seconds",
 ]
 
@@ -41,7 +42,13 @@ def stamp_to_seconds(stamp: Stamp) -> float:
     """``builtin_interfaces/Time`` as float seconds: the one expression the node (rclpy
     messages) and the recording reader (rosbags messages) share, so live and recorded
     messages give bit-identical sample stamps."""
-    return stamp.sec + stamp.nanosec * 1e-9
+    return seconds_of(stamp.sec, stamp.nanosec)
+
+
+def seconds_of(sec: int, nanosec: int) -> float:
+    """A stamp's (sec, nanosec) as float seconds: :func:`stamp_to_seconds` of the fields,
+    for stamps read from CDR bytes without a message object."""
+    return sec + nanosec * 1e-9
 
 
 @dataclass(frozen=True, slots=True)
