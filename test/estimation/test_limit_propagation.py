@@ -131,6 +131,8 @@ def test_a_law_constant_in_sliding_speed_broadcasts_to_the_grid() -> None:
     assert last_two[0] < last_two[1] < 0.3
     assert lim.adhesion_limit == pytest.approx(last_two[1], rel=1e-9)
     assert lim.adhesion_limit_std < 1e-5
+    # no peak on the grid: s_opt is only bounded below, and its sigma says so
+    assert lim.optimal_creepage_std >= lim.optimal_creepage
 
 
 def propagator_grid(curve: CreepCurve) -> np.ndarray:

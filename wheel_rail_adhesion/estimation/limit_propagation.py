@@ -64,7 +64,12 @@ class LimitPropagator:
     def propagate(
         self, mean: Array, cov: Array, vehicle_speed: float, friction_scale: float = 1.0
     ) -> LimitEstimate:
-        """mu_max and s_opt at vehicle speed V [m/s] for parameters ~ N(mean, cov)."""
+        """mu_max and s_opt at vehicle speed V [m/s] for parameters ~ N(mean, cov).
+
+        A curve that still rises at the grid's last creepage (every sigma point's maximum
+        at its end: a law without a falling branch) has no s_opt on the grid, only a lower
+        bound: its s_opt is the grid's end with a sigma of 100 % of it, never the sigma
+        points' zero spread (a controller must not aim at it as if it were known)."""
         try:  # numpy's Cholesky reads the lower triangle only: no symmetrising needed
             sigmas = self._sigma_points(mean, cov)
         except np.linalg.LinAlgError:  # rounding made P indefinite: nudge it
@@ -82,9 +87,10 @@ class LimitPropagator:
             self._points.Wm,
             self._points.Wc,
         )
-        return LimitEstimate(
-            limit, math.sqrt(max(limit_var, 0.0)), creepage, math.sqrt(max(creepage_var, 0.0))
-        )
+        creepage_std = math.sqrt(max(creepage_var, 0.0))
+        if creepage >= self._grid[-2]:  # the peak lies at or beyond the grid's end
+            creepage_std = max(creepage_std, creepage)
+        return LimitEstimate(limit, math.sqrt(max(limit_var, 0.0)), creepage, creepage_std)
 
     def _per_grid_point(self, friction: Array) -> Array:
         """f as the kernel takes it: a C-ordered float array of one value per sigma point
