@@ -4,11 +4,13 @@
    estimator in process, a 2-axle rig whose second wheel-speed sensor is dead while vehicle
    speed (100 Hz), both brake torques and the first wheel speed (200 Hz) run on, for
    ``--hours`` of data time; memory by tracemalloc, from the end of the first tenth.
-2. 16 axles through a stall (target: 0 outputs lost): the node as its own process with
-   16 axles and reliable inputs, the recording published at real time as 16-axle messages
-   (bench_node's driver); this process's subscription stalls for STALL seconds once in
-   the middle (a VM or consumer stall); every estimate the in-process estimator makes from
-   the same messages must arrive.
+2. 16 axles through a stall (target: 0 outputs lost): SIXTEEN_NODES node processes of
+   8 axles each (``axles`` one group, ``other_axles`` the rest: one estimator per core)
+   with reliable inputs, and for reference one node with all 16 (reported, not judged);
+   the recording published at real time as 16-axle messages (bench_node's driver); this
+   process's subscription stalls for STALL seconds once in the middle (a VM or consumer
+   stall); every estimate the in-process estimator makes from the same messages must
+   arrive.
 3. 8 axles, reliable input QoS (targets: p99 latency <= TARGET_P99_8, no "stale" or
    "no ... input" ERROR on /diagnostics while every sensor runs).
 
@@ -20,6 +22,7 @@ Prints the figures; exits 1 when a target is missed.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import threading
 import time
@@ -35,6 +38,7 @@ import bench_node
 TARGET_GROWTH = 1.0e6  # [bytes per hour of data]
 TARGET_P99_8 = 0.050  # [s]
 STALL = 0.3  # [s]
+SIXTEEN_NODES = 2  # the target's deployment: a node per 8 axles (one estimator per core)
 
 
 def dead_sensor_soak(hours: float) -> float:
@@ -99,9 +103,17 @@ class _StallingReceiver:
             time.sleep(STALL)
 
 
-def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
-    """The node with ``axles`` axles and reliable inputs fed ``seconds`` of the recording
-    at real time: estimates expected, received, p99 latency [s], false stale errors."""
+def process_cpu_seconds(pid: int) -> float:
+    """User + system CPU time [s] of process ``pid`` so far (/proc/<pid>/stat)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict[str, Any]:
+    """``nodes`` node processes sharing ``axles`` axles (each its own consecutive group,
+    the others' names as ``other_axles``) with reliable inputs, fed ``seconds`` of the
+    recording at real time: estimates expected, received, p99 latency [s], false stale
+    errors, estimates the nodes reported made."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import TwistStamped, Vector3Stamped
@@ -119,16 +131,21 @@ def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
     published = np.full(len(messages), np.nan)
     arrival: dict[tuple[str, int], float] = {}
     false_errors: list[str] = []
-    made = [0]  # the node's own estimates counter (its last /diagnostics)
+    made: dict[str, int] = {}  # each node's own estimates counter (its last /diagnostics)
+    groups = [[str(a) for a in g] for g in np.array_split(bench_node.AXLES, nodes)]
     import subprocess
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="bench_faults_") as tmp:
-        params_file = Path(tmp) / "node.yaml"
-        params_file.write_text(params_file_text(bench_node.node_params()))
-        process = subprocess.Popen(
-            bench_node.node_command(params_file), cwd=tmp, stdout=subprocess.DEVNULL
-        )
+        processes = []
+        for index, group in enumerate(groups):
+            name = f"adhesion_estimator_{index + 1}" if nodes > 1 else "adhesion_estimator"
+            others = [a for a in bench_node.AXLES if a not in group] or ["none"]
+            params = bench_node.node_params() | {"axles": group, "other_axles": others}
+            params_file = Path(tmp) / f"{name}.yaml"
+            params_file.write_text(params_file_text(params, node_name=name))
+            command = [*bench_node.node_command(params_file), "-r", f"__node:={name}"]
+            processes.append(subprocess.Popen(command, cwd=tmp, stdout=subprocess.DEVNULL))
         rclpy.init()
         node = rclpy.create_node("bench_faults_driver")
         qos = QoSProfile(
@@ -149,7 +166,8 @@ def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
         def on_diagnostics(msg: DiagnosticArray) -> None:
             for s in msg.status[:1]:
                 values = {kv.key: kv.value for kv in s.values}
-                made[0] = max(made[0], int(values.get("estimates", "0")))
+                count = int(values.get("estimates", "0"))
+                made[s.name] = max(made.get(s.name, 0), count)
             for s in msg.status:
                 if level_name(s.level) == "ERROR" and ("stale" in s.message or "no " in s.message):
                     false_errors.append(s.message)
@@ -168,13 +186,15 @@ def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
         spinner.start()
         try:
             deadline = time.monotonic() + 120
-            while any(p.get_subscription_count() == 0 for p in pubs.values()) or (
-                sub.get_publisher_count() == 0
+            while any(p.get_subscription_count() < nodes for p in pubs.values()) or (
+                sub.get_publisher_count() < nodes
             ):
-                if time.monotonic() > deadline or process.poll() is not None:
+                if time.monotonic() > deadline or any(p.poll() is not None for p in processes):
                     raise SystemExit("bench: the node never connected")
                 time.sleep(0.05)
             time.sleep(1.0)
+            cpu_before = [process_cpu_seconds(p.pid) for p in processes]
+            own_before = time.process_time()
             start, t0 = time.perf_counter(), messages[0][0]
             for index, (stamp, channel, msg) in enumerate(messages):
                 delay = start + (stamp - t0) - time.perf_counter()
@@ -182,6 +202,11 @@ def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
                     time.sleep(delay)
                 published[index] = time.perf_counter()
                 pubs[channel].publish(msg)
+            span = time.perf_counter() - start  # the recording's publication
+            cpu = [
+                process_cpu_seconds(p.pid) - c for p, c in zip(processes, cpu_before, strict=True)
+            ]
+            own = time.process_time() - own_before
             settle = time.monotonic() + 15.0
             while len(receiver.keys) < len(completes) and time.monotonic() < settle:
                 time.sleep(0.05)
@@ -192,8 +217,10 @@ def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
             executor.shutdown()
             node.destroy_node()
             rclpy.try_shutdown()
-            process.terminate()
-            process.wait(timeout=20)
+            for process in processes:
+                process.terminate()
+            for process in processes:
+                process.wait(timeout=20)
     latencies = np.array(
         [at - published[completes[k]] for k, at in arrival.items() if k in completes]
     )
@@ -202,7 +229,9 @@ def node_run(axles: int, seconds: float, *, stall: bool) -> dict[str, Any]:
         "received": len(receiver.keys & set(completes)),
         "p99": float(np.percentile(latencies, 99)) if latencies.size else float("nan"),
         "false_stale": len(errors_while_running),
-        "made": made[0],
+        "made": sum(made.values()),
+        "node_cpu": [c / span for c in cpu],  # each node's share of one core while published
+        "driver_cpu": own / span,
         "first_error": errors_while_running[0] if errors_while_running else "",
     }
 
@@ -218,13 +247,16 @@ def main() -> int:
     if not args.skip_soak and dead_sensor_soak(args.hours) > TARGET_GROWTH:
         missed.append("dead-sensor memory")
     if not args.skip_node:
-        sixteen = node_run(16, args.seconds, stall=True)
-        lost = sixteen["expected"] - sixteen["received"]
-        print(
-            f"16 axles, {STALL * 1e3:.0f} ms stall: {lost} of {sixteen['expected']} lost "
-            f"(the node reported {sixteen['made']} estimates made, p99 latency "
-            f"{sixteen['p99'] * 1e3:.0f} ms)"
-        )
+        for nodes in (1, SIXTEEN_NODES):
+            sixteen = node_run(16, args.seconds, stall=True, nodes=nodes)
+            lost = sixteen["expected"] - sixteen["received"]
+            print(
+                f"16 axles on {nodes} node(s), {STALL * 1e3:.0f} ms stall: {lost} of "
+                f"{sixteen['expected']} lost (the nodes reported {sixteen['made']} estimates "
+                f"made, p99 latency {sixteen['p99'] * 1e3:.0f} ms; CPU of one core: nodes "
+                f"{', '.join(f'{c:.0%}' for c in sixteen['node_cpu'])}, driver "
+                f"{sixteen['driver_cpu']:.0%})" + ("" if nodes == SIXTEEN_NODES else " [reported]")
+            )
         if lost:
             missed.append("16-axle loss")
         eight = node_run(8, args.seconds, stall=False)

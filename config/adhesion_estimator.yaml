@@ -17,6 +17,12 @@ adhesion_estimator:
     contact_semi_axis_b: 0.0055   # Hertz contact semi-axis b in the lateral direction [m]
     axles: [wheelset_1]           # wheelset names, as in JointState name[] of the inputs [-]
 
+    # --- axles of other nodes ---
+    # wheelset names on the input topics that other estimator nodes own: their readings
+    # are skipped, not refused (one node per group of axles, e.g. per bogie, each on a core
+    # of its own); [none]: every name on the topics is one of ours [-] (default [none])
+    other_axles: [none]
+
     # --- models ---
     # friction law f(w) inside Polach's creep-force model, by registry name; "auto" runs a
     # bank of laws and reports the most probable [-] (default "polach_exponential")

@@ -10,6 +10,7 @@ import pytest
 from conftest import BAGS, RECORDINGS, clean_run, recording_samples, rig_of, run_estimator
 
 from wheel_rail_adhesion.bag.truth import limit_errors, load_truth, score_limits
+from wheel_rail_adhesion.errors import ConfigurationError
 from wheel_rail_adhesion.estimation.estimator import (
     AdhesionEstimate,
     AdhesionEstimator,
@@ -124,6 +125,28 @@ def test_unknown_axle_and_nan_are_counted_not_fatal() -> None:
     assert estimator.counters["non_finite"] == 1
     clean = estimates(clean_run(name, "polach_exponential"))
     assert len(estimates(out)) == len(clean) > 1400  # the two refusals cost no estimate
+
+
+def test_another_estimators_axles_are_skipped_not_refused_and_change_nothing() -> None:
+    """One estimator per group of axles (``other_axles``): the readings of the other
+    group's wheelset on the same topics are counted as skipped, never refused, and the
+    own axle's estimates are exactly those of an estimator that never saw them."""
+    name = "rig_wet_200kmh"
+    rig = rig_of(name)
+    own = rig.axles[0]
+    samples = recording_samples(name)
+    theirs = [replace(s, axle="bogie_2_axle_1") for s in samples if s.axle == own]
+    mixed = sorted([*samples, *theirs], key=lambda s: s.stamp)  # stable: ours first
+    estimator = AdhesionEstimator(rig, EstimatorConfig(other_axles=("bogie_2_axle_1",)))
+    out = [o for s in mixed for o in estimator.add(s)] + estimator.flush()
+    assert estimator.counters["other_axle_samples"] == len(theirs) > 10_000
+    assert estimator.counters["unknown_axle"] == 0
+    clean = estimates(clean_run(name, "polach_exponential"))
+    assert [(e.stamp, e.adhesion_limit) for e in estimates(out)] == [
+        (e.stamp, e.adhesion_limit) for e in clean
+    ]
+    with pytest.raises(ConfigurationError, match=f"owns.*{own}"):
+        AdhesionEstimator(rig, EstimatorConfig(other_axles=(own,)))
 
 
 def test_the_key_table_defaults_are_the_configuration_defaults() -> None:

@@ -77,6 +77,13 @@ ESTIMATOR_KEYS: tuple[ConfigKey, ...] = (
         "the limit by 8-13 % with coverage 25-34 %; k_S estimated: 0.04-0.3 %, coverage 100 %; "
         "bundled recordings dry/wet/dry-to-wet 0.29/0.20/0.57 % (tie: 0.35/0.26/2.45 %)",
     ),
+    ConfigKey(
+        "other_axles",
+        ["none"],
+        "-",
+        "wheelset names on the input topics that other estimator nodes own: skipped, not "
+        "refused (one node per group of axles, each on a core; [none]: every name is ours)",
+    ),
     ConfigKey("shear_modulus", 8.1e10, "Pa", "shear modulus G of wheel and rail", 1e9, 1e12),
     ConfigKey("poisson_ratio", 0.25, "-", "Poisson's ratio of wheel and rail", 0.0, 0.5),
     ConfigKey(

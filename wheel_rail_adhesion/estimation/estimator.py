@@ -73,6 +73,8 @@ EXCITATION_FRACTION = 0.5
 """The limit counts as excited once |s| has reached this fraction of s_opt [-]."""
 LOW_CONFIDENCE = 0.1
 """Relative sigma of the limit above which the estimate is flagged low-confidence [-]."""
+OTHER_AXLE_SAMPLES = "other_axle_samples"
+"""Counter of the samples skipped as another estimator's (``other_axles``): not refusals."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -274,8 +276,9 @@ class AdhesionEstimator:
     """Estimator for every axle of a rig (see module docstring).
 
     ``counters`` counts, per reason, the samples refused (plausibility.REJECTION_REASONS:
-    the gate's, the aligner's, 'spike'), the outputs made and the changes of
-    surface detected ('surface_changes').
+    the gate's, the aligner's, 'spike'), the outputs made, the changes of surface
+    detected ('surface_changes') and the samples of other estimators' axles skipped
+    (:data:`OTHER_AXLE_SAMPLES`).
     """
 
     def __init__(
@@ -287,6 +290,11 @@ class AdhesionEstimator:
     ) -> None:
         self.rig = rig
         self.config = config = config or EstimatorConfig()
+        if owned := sorted(set(config.other_axles) & set(rig.axles)):
+            raise ConfigurationError(
+                f"other_axles names axles this estimator owns (axles): {', '.join(owned)}"
+            )
+        self._other_axles = frozenset(config.other_axles)
         self.aligner = make_aligner(rig, config)
         self.gate = PlausibilityGate(
             make_measurement_builder(rig.axles[0], rig, config).wheelset,
@@ -361,7 +369,11 @@ class AdhesionEstimator:
         yield from self._measurements_of(axle, self.aligner.flush())
 
     def _align(self, sample: Sample) -> Sequence[AlignedSample]:
-        """The aligned samples ``sample`` completes; a refused one is counted instead."""
+        """The aligned samples ``sample`` completes; a refused one is counted instead, one
+        of another estimator's axles (``other_axles``) counted as skipped."""
+        if sample.axle in self._other_axles:
+            self.counters[OTHER_AXLE_SAMPLES] += 1
+            return ()
         delay = self._delays.get(sample.channel) if self._delays else None
         if delay:  # the stamp describes stamp - delay
             sample = replace(sample, stamp=sample.stamp - delay)

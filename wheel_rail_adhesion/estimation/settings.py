@@ -32,6 +32,9 @@ CHANNEL_DELAY_KEYS: Mapping[str, str] = {
 true time (a message stamped t shows the value at t - delay). Only the lags between the
 channels are identifiable from the measurements (shifting all three alike shifts the
 estimates in time and nothing else); analyze pins the vehicle speed's at 0."""
+NO_AXLES = "none"
+"""``other_axles`` value of a node that owns every axle on its input topics (a ROS string
+array parameter cannot be empty)."""
 AUTO = "auto"
 """``friction_law`` value that runs the bank of :data:`AUTO_CANDIDATES`."""
 AUTO_CANDIDATES = ("polach_exponential", "rational")
@@ -65,6 +68,9 @@ class EstimatorConfig:
     up the first of ``effects``); effect_parameters: the parameters of all of them.
     wheel_speed_delay, vehicle_speed_delay, brake_torque_delay [s]: see
     :data:`CHANNEL_DELAY_KEYS`.
+    other_axles: wheelset names on the input topics that other estimators own (one
+    estimator per group of axles, e.g. per bogie, each on a core of its own): their
+    readings are skipped, not refused as unknown.
     """
 
     friction_law: str = "polach_exponential"
@@ -83,6 +89,7 @@ class EstimatorConfig:
     wheel_speed_delay: float = 0.0
     vehicle_speed_delay: float = 0.0
     brake_torque_delay: float = 0.0
+    other_axles: tuple[str, ...] = ()
     effect_parameters: Mapping[str, float] = field(default_factory=dict)
     law_prior: Mapping[str, float] = field(default_factory=dict)
     noise: SensorNoise = field(default_factory=SensorNoise)
@@ -96,6 +103,8 @@ class EstimatorConfig:
         names = tuple(dict.fromkeys(n for n in (self.effect, *self.effects) if n != NO_EFFECT))
         object.__setattr__(self, "effects", names)  # frozen: normalised once, here
         object.__setattr__(self, "effect", names[0] if names else NO_EFFECT)
+        others = tuple(dict.fromkeys(str(a) for a in self.other_axles if a != NO_AXLES))
+        object.__setattr__(self, "other_axles", others)
         for key in CHANNEL_DELAY_KEYS.values():  # the older form: a delay as effect parameter
             if key in self.effect_parameters and not getattr(self, key):
                 object.__setattr__(self, key, float(self.effect_parameters[key]))
@@ -123,6 +132,7 @@ class EstimatorConfig:
             f.name: getattr(self, f.name) for f in fields(self) if f.name not in _NESTED
         }
         params["effects"] = list(self.effects) or [NO_EFFECT]  # a ROS string array
+        params["other_axles"] = list(self.other_axles) or [NO_AXLES]
         params |= {k: v for k, v in self.effect_parameters.items() if k not in params}
         params |= {f"{PRIOR_PREFIX}{k}": v for k, v in self.law_prior.items()}
         if params["slip_area_ratio"] is None:
@@ -152,6 +162,7 @@ class EstimatorConfig:
         top = {f.name for f in fields(cls)} - _NESTED
         kwargs: dict[str, Any] = {k: params[k] for k in top if k in params}
         kwargs["effects"] = tuple(str(n) for n in params.get("effects", ()))
+        kwargs["other_axles"] = tuple(str(n) for n in params.get("other_axles", ()))
         names = {params.get("effect", NO_EFFECT), *kwargs["effects"]}
         wanted = set().union(*(_effect_keys(n) for n in names if n in EFFECTS)) - set(top)
         kwargs["effect_parameters"] = {k: float(params[k]) for k in wanted if k in params}
