@@ -272,7 +272,7 @@ def test_bad_inputs_are_reported_and_the_node_carries_on(probe: Probe, start_nod
     turn, so at 8x real time this 2-core machine's node fell behind on the two 200 Hz topics
     (wheel speed and brake torque arriving over 1 s of data behind the vehicle speed, the
     queue overflowing and the NaN message with it) — a load test, which bench_faults is."""
-    node = start_node("diagnostics_period:=0.2")
+    node = start_node("diagnostics_period:=0.2", "other_axles:=[bogie_2_axle_1]")
     messages = recorded_messages(5.0)
     before = [m for m in messages if m[0] < messages[0][0] + 3.0]
     after = messages[len(before) :]
@@ -283,6 +283,7 @@ def test_bad_inputs_are_reported_and_the_node_carries_on(probe: Probe, start_nod
 
     nan_wheel = joint_state_message(t + 0.001, WHEEL_SPEED, {"wheelset_1": float("nan")})
     unknown = joint_state_message(t + 0.001, BRAKE_TORQUE, {"wheelset_9": 100.0})
+    another_nodes = joint_state_message(t + 0.001, WHEEL_SPEED, {"bogie_2_axle_1": 72.0})
     mismatched = joint_state_message(t + 0.001, WHEEL_SPEED, {"wheelset_1": 72.0})
     mismatched.name = ["wheelset_1", "wheelset_2"]
     empty = JointState()
@@ -294,6 +295,7 @@ def test_bad_inputs_are_reported_and_the_node_carries_on(probe: Probe, start_nod
     for channel, msg in [
         (WHEEL_SPEED, nan_wheel),
         (BRAKE_TORQUE, unknown),
+        (WHEEL_SPEED, another_nodes),  # other_axles: skipped and counted, not refused
         (WHEEL_SPEED, mismatched),
         (BRAKE_TORQUE, empty),
         (WHEEL_SPEED, out_of_order),
@@ -334,6 +336,7 @@ def test_bad_inputs_are_reported_and_the_node_carries_on(probe: Probe, start_nod
     counters = {kv.key: int(kv.value) for kv in final.values if kv.value.isdigit()}
     assert counters["malformed_message"] == 2 and counters["non_finite"] == 1
     assert counters["unknown_axle"] == 1 and counters["out_of_order"] > 500
+    assert counters["other_axle_samples"] == 1
     assert counters.get("resets", 0) == 0 and counters.get("time_jumps", 0) == 0
     assert "malformed_message" in node.output()  # logged (throttled)
 
