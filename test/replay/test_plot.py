@@ -1,6 +1,6 @@
-"""The replay's figure and summary when there is nothing to draw (issue 17): a recording
-with one message per topic replays with exit 0, no matplotlib warning, and a clear
-message instead."""
+"""The replay's figure: with nothing to draw (a recording with one message per topic
+replays with exit 0, no matplotlib warning, and a clear message instead), and for a long
+recording (drawn at every k-th estimate)."""
 
 from __future__ import annotations
 
@@ -56,3 +56,41 @@ def test_one_message_per_topic_replays_with_a_clear_message(
     err = capsys.readouterr().err
     assert "warning: no estimates: 3 samples over 0.000 s of data" in err
     assert (out / "replay.png").stat().st_size > 0
+
+
+def test_a_long_recording_is_drawn_at_every_kth_estimate(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from types import SimpleNamespace
+
+    from conftest import rig_of
+    from matplotlib.figure import Figure
+
+    from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
+    from wheel_rail_adhesion.replay.plot import POINTS_PER_LINE, Series, plot_replay
+
+    rig = rig_of("rig_dry_120kmh")
+    n = 3 * POINTS_PER_LINE + 1  # drawn at every 4th
+    series = Series(
+        t=[k * 0.02 for k in range(n)],
+        creepage=[0.01] * n,
+        adhesion=[0.2] * n,
+        limit=[0.3] * n,
+        limit_std=[0.01] * n,
+        vehicle_speed=[30.0] * n,
+    )
+    drawn: list[Figure] = []
+    monkeypatch.setattr(Figure, "savefig", lambda self, *_, **__: drawn.append(self))
+    last = {rig.axles[0]: SimpleNamespace(optimal_creepage=0.02)}
+    plot_replay(
+        tmp_path / "replay.png", {rig.axles[0]: series}, last, AdhesionEstimator(rig), "long"
+    )
+    data_lines = [
+        line.get_xdata()
+        for ax in drawn[0].axes
+        for line in ax.get_lines()
+        if len(line.get_xdata()) != 400
+    ]  # all but the fitted curve (400 creepages)
+    assert len(data_lines) == 4  # creepage, adhesion, limit over time; the (s, mu) pairs
+    assert all(len(x) == -(-n // 4) <= POINTS_PER_LINE for x in data_lines)
+    assert data_lines[0][-1] == pytest.approx((n - 1) * 0.02)  # the last estimate is drawn

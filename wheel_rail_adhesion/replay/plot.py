@@ -11,6 +11,11 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from wheel_rail_adhesion.estimation.estimator import AdhesionEstimate, AdhesionEstimator
 
+POINTS_PER_LINE = 4000
+"""Most points drawn per series [-]: the figure is ~1400 px wide, so a long recording's
+50 Hz estimates are drawn at every k-th (the extremes of a line between them are lost to
+the eye at that width anyway; the CSV and the bag keep every estimate)."""
+
 
 @dataclass
 class Series:
@@ -47,13 +52,15 @@ def plot_replay(
         if not s.t:
             continue
         colour = f"C{i}"
-        t = np.asarray(s.t) - t0
-        limit, std = np.asarray(s.limit), np.asarray(s.limit_std)
-        ax_s.plot(t, s.creepage, color=colour, lw=0.8, label=axle)
-        ax_mu.plot(t, s.adhesion, color=colour, lw=0.6, alpha=0.6, label=f"{axle} adhesion")
+        every = slice(None, None, -(-len(s.t) // POINTS_PER_LINE))  # at most POINTS_PER_LINE
+        t = (np.asarray(s.t) - t0)[every]
+        creepage, adhesion = np.asarray(s.creepage)[every], np.asarray(s.adhesion)[every]
+        limit, std = np.asarray(s.limit)[every], np.asarray(s.limit_std)[every]
+        ax_s.plot(t, creepage, color=colour, lw=0.8, label=axle)
+        ax_mu.plot(t, adhesion, color=colour, lw=0.6, alpha=0.6, label=f"{axle} adhesion")
         ax_mu.plot(t, limit, color=colour, lw=1.4, label=f"{axle} limit")
         ax_mu.fill_between(t, limit - 2 * std, limit + 2 * std, color=colour, alpha=0.2)
-        ax_curve.plot(s.creepage, s.adhesion, ".", color=colour, ms=2, alpha=0.4)
+        ax_curve.plot(creepage, adhesion, ".", color=colour, ms=2, alpha=0.4)
         bank = estimator.axles[axle].bank
         best = int(np.argmax(bank.probabilities))
         f = bank.filters[best]
