@@ -7,10 +7,12 @@
 2. 16 axles through a stall (target: 0 outputs lost): SIXTEEN_NODES node processes of
    8 axles each (``axles`` one group, ``other_axles`` the rest: one estimator per core)
    with reliable inputs, and for reference one node with all 16 (reported, not judged);
-   the recording published at real time as 16-axle messages (bench_node's driver); this
-   process's subscription stalls for STALL seconds once in the middle (a VM or consumer
-   stall); every estimate the in-process estimator makes from the same messages must
-   arrive.
+   the recording published at real time as 16-axle messages (bench_node's driver,
+   serialised before the run; the estimates received as bytes and keyed by their header:
+   the harness shares the 2 cores with the nodes, so it does no more than a rig's
+   hardware and a C++ consumer would); this process's subscription stalls for STALL
+   seconds once in the middle (a VM or consumer stall); every estimate the in-process
+   estimator makes from the same messages must arrive.
 3. 8 axles, reliable input QoS (targets: p99 latency <= TARGET_P99_8, no "stale" or
    "no ... input" ERROR on /diagnostics while every sensor runs).
 
@@ -93,10 +95,9 @@ class _StallingReceiver:
         self.stalled = False
         self.lock = threading.Lock()
 
-    def __call__(self, msg: object) -> None:
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec  # type: ignore[attr-defined]
+    def __call__(self, key: tuple[str, int]) -> None:
         with self.lock:
-            self.keys.add((msg.header.frame_id, stamp))  # type: ignore[attr-defined]
+            self.keys.add(key)
             count = len(self.keys)
         if not self.stalled and count >= self.stall_at:
             self.stalled = True
@@ -119,14 +120,17 @@ def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict
     from geometry_msgs.msg import TwistStamped, Vector3Stamped
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState
 
+    from wheel_rail_adhesion.bag.cdr import header_fields
     from wheel_rail_adhesion.bag.diagnostics import level_name
     from wheel_rail_adhesion.config.rig_sheet import params_file_text
 
     bench_node.AXLES = [f"wheelset_{i}" for i in range(1, axles + 1)]
     messages = bench_node.input_messages(seconds)
     completes = bench_node.completing_inputs(messages)
+    messages = [(stamp, channel, serialize_message(msg)) for stamp, channel, msg in messages]
     receiver = _StallingReceiver(len(completes) // 2 if stall else 1 << 60)
     published = np.full(len(messages), np.nan)
     arrival: dict[tuple[str, int], float] = {}
@@ -155,13 +159,11 @@ def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict
         types["brake_torque"] = JointState
         pubs = {c: node.create_publisher(t, c, qos) for c, t in types.items()}
 
-        def on_limit(msg: Vector3Stamped) -> None:
-            key = (
-                msg.header.frame_id,
-                msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec,
-            )
+        def on_limit(raw: bytes) -> None:  # the axle and stamp from the bytes (cdr.py)
+            sec, nanosec, axle = header_fields(raw)
+            key = (axle, sec * 1_000_000_000 + nanosec)
             arrival.setdefault(key, time.perf_counter())
-            receiver(msg)
+            receiver(key)
 
         def on_diagnostics(msg: DiagnosticArray) -> None:
             for s in msg.status[:1]:
@@ -172,7 +174,7 @@ def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict
                 if level_name(s.level) == "ERROR" and ("stale" in s.message or "no " in s.message):
                     false_errors.append(s.message)
 
-        sub = node.create_subscription(Vector3Stamped, "adhesion_limit", on_limit, qos)
+        sub = node.create_subscription(Vector3Stamped, "adhesion_limit", on_limit, qos, raw=True)
         node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, qos)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
@@ -201,7 +203,7 @@ def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict
                 if delay > 0:
                     time.sleep(delay)
                 published[index] = time.perf_counter()
-                pubs[channel].publish(msg)
+                pubs[channel].publish(msg)  # serialised before the run
             span = time.perf_counter() - start  # the recording's publication
             cpu = [
                 process_cpu_seconds(p.pid) - c for p, c in zip(processes, cpu_before, strict=True)

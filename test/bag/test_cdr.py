@@ -4,13 +4,20 @@ do not read (the reader then falls back to rosbags)."""
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 
 import numpy as np
 import pytest
-from conftest import BAGS, RECORDINGS
+from conftest import BAGS, ESTIMATE, RECORDINGS
 from rosbags.rosbag2 import Reader
 
-from wheel_rail_adhesion.bag.cdr import CdrLayoutError, joint_state_fields, twist_linear_x
+from wheel_rail_adhesion.bag.cdr import (
+    CdrLayoutError,
+    header_fields,
+    joint_state_fields,
+    twist_linear_x,
+)
+from wheel_rail_adhesion.bag.messages import limit_message, serialize
 from wheel_rail_adhesion.bag.writer import joint_state_message, ros2_typestore
 from wheel_rail_adhesion.contract import JOINT_STATE, TWIST_STAMPED
 
@@ -80,3 +87,13 @@ def test_what_it_does_not_read_is_refused_not_misread() -> None:
         twist_linear_x(raw[:20])
     with pytest.raises(ValueError, match="no float64 array"):
         joint_state_fields(raw, "name")
+
+
+def test_the_header_of_an_output_message_is_its_axle_and_stamp() -> None:
+    for frame_id in ("", "a", "wheelset_12", "räder"):
+        raw = serialize(limit_message(replace(ESTIMATE, axle=frame_id)))
+        msg = STORE.deserialize_cdr(raw, "geometry_msgs/msg/Vector3Stamped")
+        stamp = msg.header.stamp
+        assert header_fields(raw) == (stamp.sec, stamp.nanosec, frame_id)
+    with pytest.raises(CdrLayoutError):
+        header_fields(raw[:10])

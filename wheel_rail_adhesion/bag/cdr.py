@@ -88,6 +88,19 @@ def twist_linear_x(raw: bytes | memoryview) -> tuple[int, int, float]:
     return sec, nanosec, twist[0]
 
 
+def header_fields(raw: bytes | memoryview) -> tuple[int, int, str]:
+    """(``header.stamp.sec``, ``.nanosec``, ``header.frame_id``) of any serialised message
+    that begins with a ``std_msgs/Header`` (JointState, TwistStamped, Vector3Stamped: the
+    key of an ``adhesion_limit`` message, its axle and stamp)."""
+    data = _little_endian(raw)
+    try:
+        sec, nanosec = _STAMP.unpack_from(data, _BASE)
+        frame_id, _ = _string(data, _BASE + _STAMP.size)
+    except (struct.error, UnicodeDecodeError) as err:
+        raise CdrLayoutError(f"no std_msgs/Header at the start: {err}") from None
+    return sec, nanosec, frame_id
+
+
 def _little_endian(raw: bytes | memoryview) -> bytes:
     data = bytes(raw)
     if data[:2] != _LITTLE_ENDIAN_CDR:
