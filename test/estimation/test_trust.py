@@ -1,5 +1,5 @@
 """The published limit checked against the data: demonstrated adhesion, the windowed NIS
-test, the model_mismatch status (issue 12, item 2)."""
+test, the model_mismatch status."""
 
 from __future__ import annotations
 
@@ -51,6 +51,25 @@ def test_demonstrated_adhesion_restarts_at_another_speed_and_when_not_transmitte
     assert d.value == pytest.approx(0.36 - 2 * SIGMA_MU)
     d.add(measurement(1.0, 0.02, 0.30, speed=33.3 * 1.1))  # 10 % faster: starts again
     assert d.value == 0.0
+
+
+def _sweep(d: DemonstratedAdhesion, creepages: np.ndarray, t0: float = 0.0) -> None:
+    """A creep curve peaking at 0.3 at s = 0.01 (falling beyond), swept over ``creepages``."""
+    for i, s in enumerate(creepages):
+        mu = 0.3 * (2.0 * s / 0.01) / (1.0 + (s / 0.01) ** 2) if s < 0.01 else 0.3 - 0.3 * s
+        d.add(measurement(t0 + 0.02 * i, float(s), float(mu)))
+
+
+def test_a_peak_is_bracketed_only_when_the_creepage_came_up_through_it() -> None:
+    through = DemonstratedAdhesion()
+    _sweep(through, np.linspace(0.001, 0.3, 200))  # up the rising branch, past the peak
+    assert through.bracketed
+    assert through.value == pytest.approx(0.3, abs=0.01)
+    # a surface that changed while the wheel slid at s = 0.17: only its falling branch
+    falling = DemonstratedAdhesion()
+    _sweep(falling, np.linspace(0.17, 0.3, 60))
+    assert not falling.bracketed  # its highest point (s = 0.17) is no peak
+    assert falling.value < 0.26
 
 
 def test_consistent_innovations_pass_the_nis_test() -> None:

@@ -11,10 +11,12 @@ published limit consistent with what the measurements themselves show:
   |mu| - 2 sigma_mu since the last change of surface, so the peak is at least that — the
   data prove the bound. The published limit is never below it. Once the creepage has gone
   on past the bound's creepage and the adhesion fell short of it, the data bracket the peak
-  (:attr:`DemonstratedAdhesion.bracketed`): the peak is the bound's measured |mu|, known to
-  its measurement sigma, :data:`BRACKET_SPREAD` and an ageing spread
-  (:data:`BRACKET_DRIFT`: the surface may drift since it was last seen), whatever the
-  model says. Otherwise a
+  (:attr:`DemonstratedAdhesion.bracketed`; and only if the creepage came up to the bound's
+  from below since the last change: a surface that changed while the wheel slid far past
+  its peak shows only its falling branch, whose highest point is no peak): the peak is the
+  bound's measured |mu|, known to its measurement sigma, :data:`BRACKET_SPREAD` and an
+  ageing spread (:data:`BRACKET_DRIFT`: the surface may drift since it was last seen),
+  whatever the model says. Otherwise a
   model limit whose 2-sigma band does not reach the bound is refuted, and the refuted gap
   goes into sigma (the peak may lie higher still). The bound holds
   at the speed it was shown at (the friction depends on the sliding speed, wet friction on
@@ -123,6 +125,7 @@ class DemonstratedAdhesion:
         self.bracketed = False  # the adhesion fell short of the bound beyond its creepage
         self.shown_at = math.nan  # when the rails last showed the bound [s]
         self.stamp = math.nan  # the newest measurement's [s]
+        self._lowest_creepage = math.inf  # smallest |s| since the reset [-]
         self._recent: deque[tuple[float, float]] = deque(maxlen=DEMONSTRATION_RUN)
 
     def add(self, m: AdhesionMeasurement) -> None:
@@ -132,6 +135,7 @@ class DemonstratedAdhesion:
             self._speed = m.vehicle_speed
         sigma = math.sqrt(max(m.adhesion_var, 0.0))
         s = abs(m.creepage)
+        self._lowest_creepage = min(self._lowest_creepage, s)
         if self._creepage / REVISIT_BAND <= s <= self._creepage * REVISIT_BAND:
             short = abs(m.adhesion) + DEMONSTRATION_SIGMAS * sigma
             short_of_bound = short < (1.0 - REVISIT_SHORTFALL) * self.value
@@ -145,6 +149,7 @@ class DemonstratedAdhesion:
         elif (
             s > self._creepage * REVISIT_BAND
             and self._creepage >= CHANGE_MIN_CREEPAGE  # below it no curve has its peak
+            and self._lowest_creepage * REVISIT_BAND <= self._creepage  # came up to it
             and abs(m.adhesion) < self.value
         ):
             self.bracketed = True
