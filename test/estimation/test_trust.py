@@ -16,6 +16,7 @@ from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
     NIS_WINDOW,
+    RECOVERY_MIN,
     DemonstratedAdhesion,
     InnovationConsistency,
     LimitGuard,
@@ -70,6 +71,29 @@ def test_a_peak_is_bracketed_only_when_the_creepage_came_up_through_it() -> None
     _sweep(falling, np.linspace(0.17, 0.3, 60))
     assert not falling.bracketed  # its highest point (s = 0.17) is no peak
     assert falling.value < 0.26
+
+
+def test_a_falling_branch_that_rises_again_lifts_the_bracketed_peak() -> None:
+    """Past a bracketed peak the rails transmit 25 % more at the same creepage (the
+    sliding cleaned the surface): the peak is lifted by as much and sigma carries it; a
+    rise within RECOVERY_MIN (noise, a lagging channel) changes nothing."""
+    lim = LimitEstimate(0.28, 0.01, 0.01, 0.001)
+    consistency = InnovationConsistency(GATE)
+    for rise, lifted in ((1.25, True), (1.0 + 0.5 * RECOVERY_MIN, False)):
+        d = DemonstratedAdhesion()
+        _sweep(d, np.linspace(0.001, 0.3, 200))
+        before = trusted_limit(lim, d, consistency).limit
+        assert d.bracketed and d.recovery == 1.0
+        for i in range(20):  # held at s = 0.3, the surface improved by ``rise``
+            d.add(measurement(10.0 + 0.02 * i, 0.3, rise * (0.3 - 0.3 * 0.3)))
+        after = trusted_limit(lim, d, consistency).limit
+        if lifted:
+            assert d.recovery == pytest.approx(rise, rel=0.05)
+            assert after.adhesion_limit == pytest.approx(rise * before.adhesion_limit, rel=0.05)
+            assert after.adhesion_limit_std >= (rise - 1.0) * before.adhesion_limit
+        else:
+            assert d.recovery == 1.0
+            assert after.adhesion_limit == before.adhesion_limit
 
 
 def test_consistent_innovations_pass_the_nis_test() -> None:

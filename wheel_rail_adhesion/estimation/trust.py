@@ -16,7 +16,9 @@ published limit consistent with what the measurements themselves show:
   its peak shows only its falling branch, whose highest point is no peak): the peak is the
   bound's measured |mu|, known to its measurement sigma, :data:`BRACKET_SPREAD` and an
   ageing spread (:data:`BRACKET_DRIFT`: the surface may drift since it was last seen),
-  whatever the model says. Otherwise a
+  whatever the model says; when the falling branch later rises at a creepage no smaller
+  (by more than :data:`RECOVERY_MIN`: the surface improved, e.g. cleaned by the sliding),
+  the peak is taken to have risen by as much, and sigma carries the rise. Otherwise a
   model limit whose 2-sigma band does not reach the bound is refuted, and the refuted gap
   goes into sigma (the peak may lie higher still). The bound holds
   at the speed it was shown at (the friction depends on the sliding speed, wet friction on
@@ -81,6 +83,12 @@ REVISIT_SHORTFALL = 0.03
 """Relative shortfall below the bound that, at a revisited creepage, means the rails no
 longer transmit it [-]: Polach's dry and wet curves stay within ~2.5 % of their peak over
 s_opt/1.25 ... 1.25 s_opt on the bundled rig."""
+RECOVERY_MIN = 0.10
+"""Relative rise of the falling branch, at a creepage no smaller, that says the surface
+improved while the peak was bracketed [-]. Chosen on the matrix's tune part: with 3 % (the
+revisit shortfall) the noise of a clean sweep at 3x sensor noise and a torque 40 ms late
+(T07, T33) read as a rise and lifted the limit by 3-3.5 %; with 10 % no clean run moves,
+and the cleaning sweeps' coverage rises (T26 32 -> 74 %; accept part: A26, A37 likewise)."""
 NIS_WINDOW = 50
 """Measurements in the window of the NIS test [-] (1 s at the default 50 Hz)."""
 NIS_TEST_PROBABILITY = 0.99
@@ -126,7 +134,25 @@ class DemonstratedAdhesion:
         self.shown_at = math.nan  # when the rails last showed the bound [s]
         self.stamp = math.nan  # the newest measurement's [s]
         self._lowest_creepage = math.inf  # smallest |s| since the reset [-]
+        self._forget_recovery()
         self._recent: deque[tuple[float, float]] = deque(maxlen=DEMONSTRATION_RUN)
+
+    def _forget_recovery(self) -> None:
+        self.recovery = 1.0  # factor the surface has risen by while bracketed [-]
+        self._floor = math.inf  # lowest |mu| + 2 sigma beyond the bound's creepage [-]
+        self._floor_creepage = math.inf  # at which |s| [-]
+
+    def _track_recovery(self, s: float, mu: float, sigma: float) -> None:
+        """While bracketed: the falling branch's lowest point, and by how much the rails
+        later transmit more at a creepage no smaller (a stationary curve falls there:
+        the surface improved, e.g. cleaned by the sliding; its peak rose by about as
+        much, friction scaling the whole curve)."""
+        if mu + DEMONSTRATION_SIGMAS * sigma < self._floor:
+            self._floor, self._floor_creepage = mu + DEMONSTRATION_SIGMAS * sigma, s
+        elif s >= self._floor_creepage and len(self._recent) == DEMONSTRATION_RUN:
+            risen = min(self._recent)[0] / self._floor
+            if risen > 1.0 + RECOVERY_MIN:
+                self.recovery = max(self.recovery, risen)
 
     def add(self, m: AdhesionMeasurement) -> None:
         """Take one measurement."""
@@ -154,12 +180,15 @@ class DemonstratedAdhesion:
         ):
             self.bracketed = True
         self._recent.append((abs(m.adhesion) - DEMONSTRATION_SIGMAS * sigma, sigma))
+        if self.bracketed and s > self._creepage * REVISIT_BAND:
+            self._track_recovery(s, abs(m.adhesion), sigma)
         if len(self._recent) == DEMONSTRATION_RUN:
             shown, shown_sigma = min(self._recent)
             if shown > self.value:
                 self.value, self.sigma, self._creepage = shown, shown_sigma, s
                 self.bracketed = False
                 self.shown_at = m.stamp
+                self._forget_recovery()
         self.stamp = m.stamp
 
 
@@ -226,9 +255,10 @@ def trusted_limit(
     factor = consistency.sigma_factor
     sign = -1.0 if lim.adhesion_limit < 0 else 1.0
     if demonstrated.bracketed:
-        peak = demonstrated.value + DEMONSTRATION_SIGMAS * demonstrated.sigma
+        rise = demonstrated.recovery - 1.0  # the surface improved since: by about as much
+        peak = (demonstrated.value + DEMONSTRATION_SIGMAS * demonstrated.sigma) * (1.0 + rise)
         age = max(demonstrated.stamp - demonstrated.shown_at, 0.0)
-        relative = math.sqrt(BRACKET_SPREAD**2 + BRACKET_DRIFT**2 * age)
+        relative = math.sqrt(BRACKET_SPREAD**2 + BRACKET_DRIFT**2 * age + rise**2)
         spread = math.hypot(DEMONSTRATION_SIGMAS * demonstrated.sigma, relative * peak)
         out = LimitEstimate(
             sign * peak, factor * spread, lim.optimal_creepage, lim.optimal_creepage_std
