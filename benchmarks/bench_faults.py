@@ -126,6 +126,7 @@ def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict
     from wheel_rail_adhesion.bag.cdr import header_fields
     from wheel_rail_adhesion.bag.diagnostics import level_name
     from wheel_rail_adhesion.config.rig_sheet import params_file_text
+    from wheel_rail_adhesion.estimation.settings import NO_AXLES
 
     bench_node.AXLES = [f"wheelset_{i}" for i in range(1, axles + 1)]
     messages = bench_node.input_messages(seconds)
@@ -144,7 +145,7 @@ def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict
         processes = []
         for index, group in enumerate(groups):
             name = f"adhesion_estimator_{index + 1}" if nodes > 1 else "adhesion_estimator"
-            others = [a for a in bench_node.AXLES if a not in group] or ["none"]
+            others = [a for a in bench_node.AXLES if a not in group] or [NO_AXLES]
             params = bench_node.node_params() | {"axles": group, "other_axles": others}
             params_file = Path(tmp) / f"{name}.yaml"
             params_file.write_text(params_file_text(params, node_name=name))

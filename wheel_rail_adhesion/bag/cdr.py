@@ -54,7 +54,7 @@ def joint_state_fields(raw: bytes | memoryview, array: str) -> JointStateFields:
         raise ValueError(f"JointState has no float64 array {array!r}; it has {_JOINT_ARRAYS}")
     data = _little_endian(raw)
     try:
-        sec, nanosec, pos = _header(data)
+        sec, nanosec, _, pos = _header(data)
         (count,) = _U32.unpack_from(data, _aligned(pos, 4))
         pos = _aligned(pos, 4) + 4
         names = []
@@ -81,7 +81,7 @@ def twist_linear_x(raw: bytes | memoryview) -> tuple[int, int, float]:
     ``geometry_msgs/msg/TwistStamped``."""
     data = _little_endian(raw)
     try:
-        sec, nanosec, pos = _header(data)
+        sec, nanosec, _, pos = _header(data)
         twist = _TWIST.unpack_from(data, _aligned(pos, 8))  # linear, angular: all six
     except (struct.error, UnicodeDecodeError) as err:
         raise CdrLayoutError(f"not a TwistStamped's CDR layout: {err}") from None
@@ -94,8 +94,7 @@ def header_fields(raw: bytes | memoryview) -> tuple[int, int, str]:
     key of an ``adhesion_limit`` message, its axle and stamp)."""
     data = _little_endian(raw)
     try:
-        sec, nanosec = _STAMP.unpack_from(data, _BASE)
-        frame_id, _ = _string(data, _BASE + _STAMP.size)
+        sec, nanosec, frame_id, _ = _header(data)
     except (struct.error, UnicodeDecodeError) as err:
         raise CdrLayoutError(f"no std_msgs/Header at the start: {err}") from None
     return sec, nanosec, frame_id
@@ -114,11 +113,11 @@ def _aligned(pos: int, size: int) -> int:
     return pos + (-(pos - _BASE)) % size
 
 
-def _header(data: bytes) -> tuple[int, int, int]:
-    """std_msgs/Header at the start: (stamp sec, nanosec, offset after frame_id)."""
+def _header(data: bytes) -> tuple[int, int, str, int]:
+    """std_msgs/Header at the start: (stamp sec, nanosec, frame_id, offset after it)."""
     sec, nanosec = _STAMP.unpack_from(data, _BASE)
-    _, pos = _string(data, _BASE + _STAMP.size)
-    return sec, nanosec, pos
+    frame_id, pos = _string(data, _BASE + _STAMP.size)
+    return sec, nanosec, frame_id, pos
 
 
 def _string(data: bytes, pos: int) -> tuple[str, int]:

@@ -296,6 +296,7 @@ def _read_pass(reader: Reader, *, topic_of: Mapping[str, str]) -> _Pass:
     """Turn the messages of the open ``reader`` into samples, in the bag's order."""
     channel_of = {topic: channel for channel, topic in topic_of.items()}
     connections = [c for c in reader.connections if c.topic in channel_of]
+    contract_type = {c.id: c.msgtype == EXPECTED_TYPES[channel_of[c.topic]] for c in connections}
     typestore = ros2_typestore()
     result = _Pass()
     messages = reader.messages(connections=connections)
@@ -311,7 +312,7 @@ def _read_pass(reader: Reader, *, topic_of: Mapping[str, str]) -> _Pass:
         channel = channel_of[topic]
         result.read_per_topic[topic] += 1
         try:
-            fields = _decoded(rawdata, channel, connection.msgtype == EXPECTED_TYPES[channel])
+            fields = _decoded(rawdata, channel, contract_type[connection.id])
         except CdrLayoutError:  # not the plain layout: the typestore decodes it
             try:
                 message = typestore.deserialize_cdr(rawdata, connection.msgtype)

@@ -145,8 +145,10 @@ class DemonstratedAdhesion:
     def _track_recovery(self, s: float, mu: float, sigma: float) -> None:
         """While bracketed: the falling branch's lowest point, and by how much the rails
         later transmit more at a creepage no smaller (a stationary curve falls there:
-        the surface improved, e.g. cleaned by the sliding; its peak rose by about as
-        much, friction scaling the whole curve)."""
+        the surface improved, e.g. cleaned by the sliding). The peak is taken to have
+        risen by as much: Polach's mu = (2 f/pi)(k_A eps/(1 + (k_A eps)^2) + arctan(k_S eps))
+        (Polach 2005; the review, eqs. 14-15) scales with the friction f where eps is large,
+        at the peak and beyond it alike."""
         if mu + DEMONSTRATION_SIGMAS * sigma < self._floor:
             self._floor, self._floor_creepage = mu + DEMONSTRATION_SIGMAS * sigma, s
         elif s >= self._floor_creepage and len(self._recent) == DEMONSTRATION_RUN:
@@ -255,10 +257,10 @@ def trusted_limit(
     factor = consistency.sigma_factor
     sign = -1.0 if lim.adhesion_limit < 0 else 1.0
     if demonstrated.bracketed:
-        rise = demonstrated.recovery - 1.0  # the surface improved since: by about as much
-        peak = (demonstrated.value + DEMONSTRATION_SIGMAS * demonstrated.sigma) * (1.0 + rise)
+        recovery = demonstrated.recovery  # the surface improved since: by about as much
+        peak = (demonstrated.value + DEMONSTRATION_SIGMAS * demonstrated.sigma) * recovery
         age = max(demonstrated.stamp - demonstrated.shown_at, 0.0)
-        relative = math.sqrt(BRACKET_SPREAD**2 + BRACKET_DRIFT**2 * age + rise**2)
+        relative = math.sqrt(BRACKET_SPREAD**2 + BRACKET_DRIFT**2 * age + (recovery - 1.0) ** 2)
         spread = math.hypot(DEMONSTRATION_SIGMAS * demonstrated.sigma, relative * peak)
         out = LimitEstimate(
             sign * peak, factor * spread, lim.optimal_creepage, lim.optimal_creepage_std
