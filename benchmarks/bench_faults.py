@@ -6,9 +6,11 @@
    ``--hours`` of data time; memory by tracemalloc, from the end of the first tenth.
 2. 16 axles through a stall (target: 0 outputs lost): SIXTEEN_NODES node processes of
    8 axles each (``axles`` one group, ``other_axles`` the rest: one estimator per core)
-   with reliable inputs, and for reference one node with all 16 (reported, not judged);
+   with reliable inputs on the SIXTEEN_TRANSPORT, and for reference (reported, not judged)
+   the same on Fast DDS's default transports and one node with all 16;
    the recording published at real time as 16-axle messages (bench_node's driver,
-   serialised before the run; the estimates received as bytes and keyed by their header:
+   serialised before the run; the estimates received as bytes in the input-first loop of
+   ros/spin.py and keyed by their header:
    the harness shares the 2 cores with the nodes, so it does no more than a rig's
    hardware and a C++ consumer would); this process's subscription stalls for STALL
    seconds once in the middle (a VM or consumer stall); every estimate the in-process
@@ -41,6 +43,13 @@ TARGET_GROWTH = 1.0e6  # [bytes per hour of data]
 TARGET_P99_8 = 0.050  # [s]
 STALL = 0.3  # [s]
 SIXTEEN_NODES = 2  # the target's deployment: a node per 8 axles (one estimator per core)
+TRANSPORT_VARIABLE = "FASTDDS_BUILTIN_TRANSPORTS"
+DEFAULT_TRANSPORT = "DEFAULT"  # shared memory between processes of one machine, and UDPv4
+SIXTEEN_TRANSPORT = "UDPv4"
+"""The 16-axle deployment's transport: on this 2-core machine, with two nodes and this
+driver near 170 % of the two cores, shared memory lost 120-288 estimates in 3 of 7 runs
+(every JointState input silent for 0.3 s at once), loopback UDPv4 none in 6 of 6, at
+5-10 % less CPU per node (2026-12-17); judged on UDPv4, the default reported."""
 
 
 def dead_sensor_soak(hours: float) -> float:
@@ -110,15 +119,30 @@ def process_cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict[str, Any]:
+def node_run(
+    axles: int, seconds: float, *, stall: bool, nodes: int = 1, transport: str = DEFAULT_TRANSPORT
+) -> dict[str, Any]:
     """``nodes`` node processes sharing ``axles`` axles (each its own consecutive group,
     the others' names as ``other_axles``) with reliable inputs, fed ``seconds`` of the
-    recording at real time: estimates expected, received, p99 latency [s], false stale
-    errors, estimates the nodes reported made."""
+    recording at real time, every participant on Fast DDS's builtin ``transport``
+    (``FASTDDS_BUILTIN_TRANSPORTS``; DEFAULT_TRANSPORT: shared memory and UDPv4): estimates
+    expected, received, p99 latency [s], false stale errors, estimates the nodes reported
+    made."""
+    previous = os.environ.get(TRANSPORT_VARIABLE)
+    os.environ[TRANSPORT_VARIABLE] = transport  # read as each participant is created
+    try:
+        return _node_run(axles, seconds, stall=stall, nodes=nodes)
+    finally:
+        if previous is None:
+            del os.environ[TRANSPORT_VARIABLE]
+        else:
+            os.environ[TRANSPORT_VARIABLE] = previous
+
+
+def _node_run(axles: int, seconds: float, *, stall: bool, nodes: int) -> dict[str, Any]:
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import TwistStamped, Vector3Stamped
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState
@@ -127,6 +151,7 @@ def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict
     from wheel_rail_adhesion.bag.diagnostics import level_name
     from wheel_rail_adhesion.config.rig_sheet import params_file_text
     from wheel_rail_adhesion.estimation.settings import NO_AXLES
+    from wheel_rail_adhesion.ros.spin import spin_inputs_first
 
     bench_node.AXLES = [f"wheelset_{i}" for i in range(1, axles + 1)]
     messages = bench_node.input_messages(seconds)
@@ -177,15 +202,10 @@ def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict
 
         sub = node.create_subscription(Vector3Stamped, "adhesion_limit", on_limit, qos, raw=True)
         node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, qos)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        stop = threading.Event()
-
-        def spin() -> None:  # as rclpy.spin, but stopped between callbacks
-            while not stop.is_set():
-                executor.spin_once(timeout_sec=0.05)
-
-        spinner = threading.Thread(target=spin, daemon=True)
+        # the estimates taken as the node takes its inputs (ros/spin.py): this process
+        # receives 800 estimates/s at 16 axles, which rclpy's executor alone would spend
+        # a third of a core on
+        spinner = threading.Thread(target=spin_inputs_first, args=(node, [sub]), daemon=True)
         spinner.start()
         try:
             deadline = time.monotonic() + 120
@@ -215,15 +235,18 @@ def node_run(axles: int, seconds: float, *, stall: bool, nodes: int = 1) -> dict
                 time.sleep(0.05)
             errors_while_running = list(false_errors)
         finally:
-            stop.set()
+            rclpy.try_shutdown()  # ends spin_inputs_first
             spinner.join()
-            executor.shutdown()
             node.destroy_node()
-            rclpy.try_shutdown()
             for process in processes:
                 process.terminate()
             for process in processes:
-                process.wait(timeout=20)
+                try:
+                    process.wait(timeout=20)
+                except subprocess.TimeoutExpired:  # a hung shutdown must not load the next run
+                    print(f"bench: node {process.pid} ignored SIGTERM for 20 s; killed")
+                    process.kill()
+                    process.wait()
     latencies = np.array(
         [at - published[completes[k]] for k, at in arrival.items() if k in completes]
     )
@@ -250,15 +273,17 @@ def main() -> int:
     if not args.skip_soak and dead_sensor_soak(args.hours) > TARGET_GROWTH:
         missed.append("dead-sensor memory")
     if not args.skip_node:
-        for nodes in (1, SIXTEEN_NODES):
-            sixteen = node_run(16, args.seconds, stall=True, nodes=nodes)
+        runs = [(1, DEFAULT_TRANSPORT), (SIXTEEN_NODES, DEFAULT_TRANSPORT)]
+        for nodes, transport in [*runs, (SIXTEEN_NODES, SIXTEEN_TRANSPORT)]:
+            sixteen = node_run(16, args.seconds, stall=True, nodes=nodes, transport=transport)
             lost = sixteen["expected"] - sixteen["received"]
+            judged = (nodes, transport) == (SIXTEEN_NODES, SIXTEEN_TRANSPORT)
             print(
-                f"16 axles on {nodes} node(s), {STALL * 1e3:.0f} ms stall: {lost} of "
-                f"{sixteen['expected']} lost (the nodes reported {sixteen['made']} estimates "
-                f"made, p99 latency {sixteen['p99'] * 1e3:.0f} ms; CPU of one core: nodes "
-                f"{', '.join(f'{c:.0%}' for c in sixteen['node_cpu'])}, driver "
-                f"{sixteen['driver_cpu']:.0%})" + ("" if nodes == SIXTEEN_NODES else " [reported]")
+                f"16 axles on {nodes} node(s), {transport} transport, {STALL * 1e3:.0f} ms "
+                f"stall: {lost} of {sixteen['expected']} lost (the nodes reported "
+                f"{sixteen['made']} estimates made, p99 latency {sixteen['p99'] * 1e3:.0f} ms; "
+                f"CPU of one core: nodes {', '.join(f'{c:.0%}' for c in sixteen['node_cpu'])}, "
+                f"driver {sixteen['driver_cpu']:.0%})" + ("" if judged else " [reported]")
             )
         if lost:
             missed.append("16-axle loss")

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from conftest import BAGS, recording_samples
 from geometry_msgs.msg import TwistStamped
-from rclpy.serialization import deserialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
 
+from wheel_rail_adhesion.bag.cdr import CdrLayoutError, joint_state_fields
 from wheel_rail_adhesion.bag.messages import seconds_to_nanoseconds
 from wheel_rail_adhesion.errors import MessageError
 from wheel_rail_adhesion.estimation.samples import (
@@ -23,6 +26,7 @@ from wheel_rail_adhesion.estimation.samples import (
 from wheel_rail_adhesion.ros.conversion import (
     joint_state_message,
     sample_from_twist,
+    samples_from_cdr,
     samples_from_joint_state,
     seconds_to_stamp,
     twist_message,
@@ -146,3 +150,56 @@ def test_recorded_messages_give_exactly_the_recording_readers_samples() -> None:
                 live.extend(samples_from_joint_state(msg, connection.topic.lstrip("/")))
     live.sort(key=lambda s: s.stamp)
     assert tuple(live) == recording_samples("rig_dry_120kmh")
+
+
+def test_the_node_reads_the_recorded_bytes_into_exactly_the_readers_samples() -> None:
+    """What the node's raw subscriptions hand over (CDR bytes) gives the samples the
+    message path and the replay give, bit for bit."""
+    channels = {"/wheel_speed": WHEEL_SPEED, "/brake_torque": BRAKE_TORQUE}
+    live: list[Sample] = []
+    with Reader(BAGS / "rig_wet_200kmh") as reader:
+        for connection, _, raw in reader.messages():
+            live.extend(samples_from_cdr(raw, channels.get(connection.topic, VEHICLE_SPEED)))
+    live.sort(key=lambda s: s.stamp)
+    assert tuple(live) == recording_samples("rig_wet_200kmh")
+
+
+@pytest.mark.parametrize(
+    ("msg", "channel", "reason"),
+    [
+        (joint_state([], velocity=[]), WHEEL_SPEED, "no name"),
+        (joint_state(["a", "b"], velocity=[1.0]), WHEEL_SPEED, "2 name.* but 1 velocity"),
+        (joint_state(["a"], effort=[]), BRAKE_TORQUE, "1 name.* but 0 effort"),
+        (joint_state(["a"], velocity=[1.0], sec=0, nanosec=0), WHEEL_SPEED, "stamp is zero"),
+        (TwistStamped(), VEHICLE_SPEED, "stamp is zero"),
+    ],
+)
+def test_bytes_are_refused_for_what_the_message_is_refused(
+    msg: JointState | TwistStamped, channel: str, reason: str
+) -> None:
+    with pytest.raises(MessageError, match=reason):
+        samples_from_cdr(serialize_message(msg), channel)
+
+
+def test_bytes_in_another_layout_go_through_rclpy_and_garbage_is_a_message_error() -> None:
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    types = typestore.types
+    msg = types["sensor_msgs/msg/JointState"](
+        header=types["std_msgs/msg/Header"](
+            stamp=types["builtin_interfaces/msg/Time"](sec=100, nanosec=5), frame_id=""
+        ),
+        name=["wheelset_1"],
+        position=np.array([]),
+        velocity=np.array([31.5]),
+        effort=np.array([]),
+    )
+    big_endian = bytes(typestore.serialize_cdr(msg, msg.__msgtype__, little_endian=False))
+    with pytest.raises(CdrLayoutError):  # not the layout cdr.py reads: rclpy decodes it
+        joint_state_fields(big_endian, "velocity")
+    assert samples_from_cdr(big_endian, WHEEL_SPEED) == [
+        Sample(100 + 5e-9, WHEEL_SPEED, "wheelset_1", 31.5)
+    ]
+    truncated = serialize_message(joint_state(["wheelset_1"], velocity=[31.5]))[:20]
+    for garbage in (b"", b"\x00\x01\x00\x00\x07", truncated):
+        with pytest.raises(MessageError, match=r"wheel_speed: \d+ bytes are not a JointState"):
+            samples_from_cdr(garbage, WHEEL_SPEED)

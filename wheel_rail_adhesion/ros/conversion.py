@@ -11,25 +11,28 @@ is ``geometry_msgs/TwistStamped`` (``twist.linear.x`` [m/s]). Time is always
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
+from wheel_rail_adhesion.bag.cdr import CdrLayoutError, joint_state_fields, twist_linear_x
 from wheel_rail_adhesion.bag.messages import stamp_parts
 from wheel_rail_adhesion.errors import MessageError
 from wheel_rail_adhesion.estimation.samples import (
     JOINT_STATE_FIELD,
     VEHICLE_SPEED,
     Sample,
-    stamp_to_seconds,
+    seconds_of,
 )
 
 __all__ = [
     "MessageError",
     "joint_state_message",
     "sample_from_twist",
+    "samples_from_cdr",
     "samples_from_joint_state",
     "seconds_to_stamp",
     "twist_message",
@@ -55,46 +58,92 @@ def samples_from_joint_state(msg: JointState, channel: str) -> list[Sample]:
     whose arrays cannot be paired, or whose stamp was never set, raises
     :class:`MessageError`.
     """
+    array = _joint_state_array(channel)
+    stamp = msg.header.stamp
+    return _joint_samples(stamp.sec, stamp.nanosec, msg.name, getattr(msg, array), channel)
+
+
+def sample_from_twist(msg: TwistStamped) -> Sample:
+    """The vehicle-speed sample V = ``twist.linear.x`` [m/s] of a TwistStamped (MessageError
+    when its stamp was never set)."""
+    stamp = msg.header.stamp
+    return _twist_sample(stamp.sec, stamp.nanosec, msg.twist.linear.x)
+
+
+def samples_from_cdr(raw: bytes, channel: str) -> list[Sample]:
+    """The samples of one serialised input message of ``channel`` (what a raw subscription
+    hands over): the same samples and the same MessageErrors as
+    :func:`samples_from_joint_state` or :func:`sample_from_twist` of the message.
+
+    The contract's fields are read straight from the CDR bytes (:mod:`~wheel_rail_adhesion.
+    bag.cdr`, as the recording reader does), without a Python message object; bytes in any
+    other layout are deserialised by rclpy, and bytes that are no such message at all raise
+    :class:`MessageError`.
+    """
     try:
-        array = JOINT_STATE_FIELD[channel]
+        if channel == VEHICLE_SPEED:
+            return [_twist_sample(*twist_linear_x(raw))]
+        fields = joint_state_fields(raw, _joint_state_array(channel))
+    except CdrLayoutError:
+        message = _deserialized(raw, channel)
+        if isinstance(message, TwistStamped):
+            return [sample_from_twist(message)]
+        return samples_from_joint_state(message, channel)
+    return _joint_samples(fields.sec, fields.nanosec, fields.names, fields.values, channel)
+
+
+def _joint_state_array(channel: str) -> str:
+    try:
+        return JOINT_STATE_FIELD[channel]
     except KeyError:
         raise ValueError(
             f"channel {channel!r} is not carried by a JointState; "
             f"expected one of {', '.join(JOINT_STATE_FIELD)}"
         ) from None
-    names = msg.name
-    values = getattr(msg, array)
+
+
+def _deserialized(raw: bytes, channel: str) -> JointState | TwistStamped:
+    message_type = TwistStamped if channel == VEHICLE_SPEED else JointState
+    try:
+        return deserialize_message(raw, message_type)
+    except Exception as err:  # rclpy raises its own error types for bytes it cannot read
+        raise MessageError(
+            f"{channel}: {len(raw)} bytes are not a {message_type.__name__} ({err})"
+        ) from None
+
+
+def _joint_samples(
+    sec: int, nanosec: int, names: Sequence[str], values: Sequence[float], channel: str
+) -> list[Sample]:
     if len(names) == 0:
         raise MessageError(f"{channel}: JointState has no name[] entries")
     if len(values) != len(names):
         raise MessageError(
-            f"{channel}: JointState has {len(names)} name[] but {len(values)} {array}[] values"
+            f"{channel}: JointState has {len(names)} name[] but {len(values)} "
+            f"{JOINT_STATE_FIELD[channel]}[] values"
         )
-    stamp = _measurement_time(msg, channel)
+    stamp = _measurement_time(sec, nanosec, channel)
     return [
         Sample(stamp=stamp, channel=channel, axle=name, value=float(value))
         for name, value in zip(names, values, strict=True)
     ]
 
 
-def sample_from_twist(msg: TwistStamped) -> Sample:
-    """The vehicle-speed sample V = ``twist.linear.x`` [m/s] of a TwistStamped (MessageError
-    when its stamp was never set)."""
+def _twist_sample(sec: int, nanosec: int, vehicle_speed: float) -> Sample:
     return Sample(
-        stamp=_measurement_time(msg, VEHICLE_SPEED),
+        stamp=_measurement_time(sec, nanosec, VEHICLE_SPEED),
         channel=VEHICLE_SPEED,
         axle=None,
-        value=float(msg.twist.linear.x),
+        value=float(vehicle_speed),
     )
 
 
-def _measurement_time(msg: JointState | TwistStamped, channel: str) -> float:
+def _measurement_time(sec: int, nanosec: int, channel: str) -> float:
     """``header.stamp`` [s]; a zero stamp is a publisher that never set it, and would read
     as a backward jump of the data clock (which resets the estimator), so it is refused."""
-    stamp = msg.header.stamp
-    if stamp.sec == 0 and stamp.nanosec == 0:
+    if sec == 0 and nanosec == 0:
         raise MessageError(f"{channel}: header.stamp is zero (not set by the publisher)")
-    return stamp_to_seconds(stamp)
+    return seconds_of(sec, nanosec)
 
 
 def joint_state_message(

@@ -10,9 +10,13 @@ the same object the offline replay drives — with the input conversion of
 Inputs (relative names, remappable): ``wheel_speed`` and ``brake_torque``
 (``sensor_msgs/JointState``), ``vehicle_speed`` (``geometry_msgs/TwistStamped``), with
 sensor-data QoS, or reliable keep-last 1000 when ``reliable_inputs`` is true (tests, bag
-playback). Outputs (reliable, keep-last ``startup.OUTPUT_BUFFER`` seconds of estimates): every
-estimate at once on ``adhesion_limit`` (``Vector3Stamped``, ``mu_max = msg.vector.x``, for
-consumers without the interface package) and ``adhesion_estimate``
+playback); taken as CDR bytes and read without a message object
+(:func:`~wheel_rail_adhesion.ros.conversion.samples_from_cdr`), in the input-first loop of
+:func:`~wheel_rail_adhesion.ros.spin.spin_inputs_first`.
+
+Outputs (reliable, keep-last ``startup.OUTPUT_BUFFER`` seconds of estimates): every estimate
+at once on ``adhesion_limit`` (``Vector3Stamped``, ``mu_max = msg.vector.x``, for consumers
+without the interface package) and ``adhesion_estimate``
 (``wheel_rail_adhesion_msgs/AdhesionEstimate``, every field typed), stamped with the input
 (sensor) time;
 ``/diagnostics`` per axle every ``diagnostics_period``, and at once when a level changes (a
@@ -35,6 +39,7 @@ from __future__ import annotations
 import sys
 from collections import Counter
 from collections.abc import Callable, Sequence
+from functools import partial
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -76,7 +81,7 @@ from wheel_rail_adhesion.estimation.samples import (
     WHEEL_SPEED,
     Sample,
 )
-from wheel_rail_adhesion.ros.conversion import sample_from_twist, samples_from_joint_state
+from wheel_rail_adhesion.ros.conversion import samples_from_cdr
 from wheel_rail_adhesion.ros.parameters import declare_parameters, tuning_values, validate_tuning
 from wheel_rail_adhesion.ros.spin import spin_node
 from wheel_rail_adhesion.ros.startup import (
@@ -94,6 +99,12 @@ WATCH_PERIOD_MIN = 0.02
 CLOCK_JUMP_BACK = BACKWARD_JUMP
 """A backward jump of the node clock by more than this [s] (a looping bag under
 use_sim_time) resets the estimator; the same threshold the aligner applies to stamps."""
+INPUT_TYPES: dict[str, type] = {
+    WHEEL_SPEED: JointState,
+    VEHICLE_SPEED: TwistStamped,
+    BRAKE_TORQUE: JointState,
+}
+"""The message type of each input channel (docs/bag-format.md)."""
 LOG_THROTTLE = 5.0
 """At most one log line per this many seconds [s] for the per-message problems."""
 
@@ -132,23 +143,13 @@ class AdhesionEstimatorNode(Node):
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self._inputs = [
             self.create_subscription(
-                JointState,
-                INPUT_TOPICS[WHEEL_SPEED],
-                self._handler(WHEEL_SPEED, lambda m: samples_from_joint_state(m, WHEEL_SPEED)),
+                INPUT_TYPES[channel],
+                INPUT_TOPICS[channel],
+                self._handler(channel, partial(samples_from_cdr, channel=channel)),
                 inputs_qos,
-            ),
-            self.create_subscription(
-                TwistStamped,
-                INPUT_TOPICS[VEHICLE_SPEED],
-                self._handler(VEHICLE_SPEED, lambda m: [sample_from_twist(m)]),
-                inputs_qos,
-            ),
-            self.create_subscription(
-                JointState,
-                INPUT_TOPICS[BRAKE_TORQUE],
-                self._handler(BRAKE_TORQUE, lambda m: samples_from_joint_state(m, BRAKE_TORQUE)),
-                inputs_qos,
-            ),
+                raw=True,
+            )
+            for channel in CHANNELS
         ]
         self._timer = self.create_timer(
             self.get_parameter("diagnostics_period").value, self._publish_diagnostics
@@ -172,6 +173,12 @@ class AdhesionEstimatorNode(Node):
             f"estimating axles {', '.join(rig.axles)} with {config.friction_law}; inputs "
             f"{'reliable' if inputs_qos is RELIABLE_INPUT_QOS else 'sensor-data'} QoS"
         )
+
+    @property
+    def input_subscriptions(self) -> list[Any]:
+        """The three sensor subscriptions (raw: CDR bytes in), spun input-first
+        (:func:`~wheel_rail_adhesion.ros.spin.spin_inputs_first`)."""
+        return list(self._inputs)
 
     def destroy_node(self) -> None:
         """Stop the live analysis worker (if any), then destroy the node."""
@@ -340,6 +347,7 @@ def main(args: list[str] | None = None) -> int:
         args,
         refused=(NodeConfigurationError, ParameterException),
         describe=describe,
+        inputs=lambda node: node.input_subscriptions,
     )
 
 
