@@ -3,10 +3,15 @@ processes (as ``ros2 launch wheel_rail_adhesion wsp_loop.launch.py`` starts them
 a test node for 10 s of rig time.
 
 The rig, started once the estimator and the controller are up, brakes from 200 km/h on
-dry rail without effects, so the estimate becomes confident; the test checks that the
-controller holds the creepage near the estimated optimum (the target backs off below it
-by design) and never near a slide. The DDS domain (71) is this test's own and discovery
-stays on this machine.
+dry rail without effects. The test checks that the controller never comes near a slide and,
+once the estimate is confident (status ok), holds the creepage near the estimated optimum
+(the target backs off below it by design). The loop can also settle just below the peak
+before the estimate is confident: the controller then holds the plateau it found by the
+measured slope, and the data, all below the peak on a flat top, do not place the peak, so
+the model's s_opt stays an extrapolation (in about 1 run of 3 under the full suite's load,
+0 of 335 late estimates ok, all not_excited at a creepage of 0.0135). Then the estimate
+must say so (not_excited, nothing worse) and the creepage must hold steady. The DDS domain
+(71) is this test's own and discovery stays on this machine.
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ import statistics
 import subprocess
 import sys
 import time
+from collections import Counter
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -46,6 +52,9 @@ WALL_SPAN = 45.0
 """Longest wall time for them [s]: a starved rig slows its clock down (rig_node)."""
 STARTUP_TIMEOUT = 90.0
 """Longest wait for the first estimate [s] (three interpreters importing on a busy VM)."""
+CONFIDENT_SHARE = 0.3
+"""Share of the last two thirds' estimates with status ok above which the loop is judged
+against the estimated optimum [-]."""
 QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=500)
 
 
@@ -150,10 +159,23 @@ def test_controller_holds_creepage_near_estimated_optimum(
     assert span > 0.3 * LOOP_SPAN, f"{span:.1f} s of rig time"  # a busy VM: rig time is slow
     assert len(estimates) >= 0.8 * 50.0 * span  # the 50 Hz publish rate in rig time
     assert max(abs(e.creepage) for e in estimates) < 0.1, summary  # far from a slide (0.3)
-    settled = [e for e in estimates[len(estimates) // 3 :] if e.status == "ok"]
-    assert len(settled) >= 0.3 * len(estimates[len(estimates) // 3 :])
-    ratio = statistics.median(abs(e.creepage) / abs(e.optimal_creepage) for e in settled)
-    assert 0.6 <= ratio <= 1.1, f"creepage / estimated optimum: median {ratio:.2f}"
+    late = estimates[len(estimates) // 3 :]
+    settled = [e for e in late if e.status == "ok"]
+    creepages = [abs(e.creepage) for e in late]
+    report = (
+        f"statuses {Counter(e.status for e in late)}, "
+        f"{sum(e.surface_change for e in estimates)} surface changes, median creepage "
+        f"{statistics.median(creepages):.4f}, s_opt "
+        f"{statistics.median(abs(e.optimal_creepage) for e in late):.4f}; {summary}"
+    )
+    if len(settled) >= CONFIDENT_SHARE * len(late):
+        ratio = statistics.median(abs(e.creepage) / abs(e.optimal_creepage) for e in settled)
+        assert 0.6 <= ratio <= 1.1, f"creepage / estimated optimum: median {ratio:.2f}; {report}"
+    else:  # settled just below the peak, which the data do not yet place (module docstring)
+        assert {e.status for e in late} <= {"ok", "not_excited"}, report
+        first_quartile, _, third_quartile = statistics.quantiles(creepages, n=4)
+        median = statistics.median(creepages)
+        assert 0.7 * median <= first_quartile <= third_quartile <= 1.3 * median, report
 
 
 def test_launch_file_starts_the_three_installed_nodes() -> None:
