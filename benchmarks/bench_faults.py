@@ -47,9 +47,10 @@ TRANSPORT_VARIABLE = "FASTDDS_BUILTIN_TRANSPORTS"
 DEFAULT_TRANSPORT = "DEFAULT"  # shared memory between processes of one machine, and UDPv4
 SIXTEEN_TRANSPORT = "UDPv4"
 """The 16-axle deployment's transport: on this 2-core machine, with two nodes and this
-driver near 170 % of the two cores, shared memory lost 120-288 estimates in 3 of 7 runs
-(every JointState input silent for 0.3 s at once), loopback UDPv4 none in 6 of 6, at
-5-10 % less CPU per node (2026-12-17); judged on UDPv4, the default reported."""
+driver near 170 % of the two cores, shared memory lost 128 estimates in 1 of 6 quiet runs
+(every JointState input silent for 0.3 s at once; 24-288 in 4 of 5 runs while a stray
+process held a core), loopback UDPv4 none in 8 (2026-12-17); judged on UDPv4, the default
+reported."""
 
 
 def dead_sensor_soak(hours: float) -> float:
