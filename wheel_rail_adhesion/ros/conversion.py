@@ -12,6 +12,7 @@ is ``geometry_msgs/TwistStamped`` (``twist.linear.x`` [m/s]). Time is always
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import TwistStamped
@@ -22,13 +23,16 @@ from wheel_rail_adhesion.bag.cdr import CdrLayoutError, joint_state_fields, twis
 from wheel_rail_adhesion.bag.messages import stamp_parts
 from wheel_rail_adhesion.errors import MessageError
 from wheel_rail_adhesion.estimation.samples import (
+    BRAKE_TORQUE,
     JOINT_STATE_FIELD,
     VEHICLE_SPEED,
+    WHEEL_SPEED,
     Sample,
     seconds_of,
 )
 
 __all__ = [
+    "INPUT_TYPES",
     "MessageError",
     "joint_state_message",
     "sample_from_twist",
@@ -37,6 +41,14 @@ __all__ = [
     "seconds_to_stamp",
     "twist_message",
 ]
+
+
+INPUT_TYPES: dict[str, type[JointState] | type[TwistStamped]] = {
+    WHEEL_SPEED: JointState,
+    VEHICLE_SPEED: TwistStamped,
+    BRAKE_TORQUE: JointState,
+}
+"""The rclpy message class of each input channel (docs/bag-format.md)."""
 
 
 def seconds_to_stamp(seconds: float) -> Time:
@@ -86,7 +98,7 @@ def samples_from_cdr(raw: bytes, channel: str) -> list[Sample]:
         fields = joint_state_fields(raw, _joint_state_array(channel))
     except CdrLayoutError:
         message = _deserialized(raw, channel)
-        if isinstance(message, TwistStamped):
+        if channel == VEHICLE_SPEED:
             return [sample_from_twist(message)]
         return samples_from_joint_state(message, channel)
     return _joint_samples(fields.sec, fields.nanosec, fields.names, fields.values, channel)
@@ -102,8 +114,8 @@ def _joint_state_array(channel: str) -> str:
         ) from None
 
 
-def _deserialized(raw: bytes, channel: str) -> JointState | TwistStamped:
-    message_type = TwistStamped if channel == VEHICLE_SPEED else JointState
+def _deserialized(raw: bytes, channel: str) -> Any:
+    message_type = INPUT_TYPES[channel]
     try:
         return deserialize_message(raw, message_type)
     except Exception as err:  # rclpy raises its own error types for bytes it cannot read

@@ -43,7 +43,7 @@ from functools import partial
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import TwistStamped, Vector3Stamped
+from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import (
     SetParametersResult,
 )
@@ -54,7 +54,6 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.time import Time
-from sensor_msgs.msg import JointState
 from wheel_rail_adhesion_msgs.msg import AdhesionEstimate as AdhesionEstimateMsg
 
 from wheel_rail_adhesion.bag.diagnostics import NODE_ERRORS, REJECTION_REASONS, DiagnosticsReporter
@@ -75,13 +74,10 @@ from wheel_rail_adhesion.estimation.estimator import (
     Output,
 )
 from wheel_rail_adhesion.estimation.samples import (
-    BRAKE_TORQUE,
     CHANNELS,
-    VEHICLE_SPEED,
-    WHEEL_SPEED,
     Sample,
 )
-from wheel_rail_adhesion.ros.conversion import samples_from_cdr
+from wheel_rail_adhesion.ros.conversion import INPUT_TYPES, samples_from_cdr
 from wheel_rail_adhesion.ros.parameters import declare_parameters, tuning_values, validate_tuning
 from wheel_rail_adhesion.ros.spin import spin_node
 from wheel_rail_adhesion.ros.startup import (
@@ -99,12 +95,6 @@ WATCH_PERIOD_MIN = 0.02
 CLOCK_JUMP_BACK = BACKWARD_JUMP
 """A backward jump of the node clock by more than this [s] (a looping bag under
 use_sim_time) resets the estimator; the same threshold the aligner applies to stamps."""
-INPUT_TYPES: dict[str, type] = {
-    WHEEL_SPEED: JointState,
-    VEHICLE_SPEED: TwistStamped,
-    BRAKE_TORQUE: JointState,
-}
-"""The message type of each input channel (docs/bag-format.md)."""
 LOG_THROTTLE = 5.0
 """At most one log line per this many seconds [s] for the per-message problems."""
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable, Sequence
+from contextlib import ExitStack
 from typing import Any, TypeVar
 
 import rclpy
@@ -115,13 +116,14 @@ def _take_inputs(node: Node, inputs: Sequence[Subscription], wait_ns: int) -> in
     each ready one (up to TAKES_PER_ROUND) to its callback; the number of messages taken."""
     context = node.context.handle
     assert context is not None, "the node's context was never initialised"
-    with context:
+    with ExitStack() as held:  # the handles stay valid while the wait set points at them
+        held.enter_context(context)
         wait_set = _rclpy.WaitSet(len(inputs), 0, 0, 0, 0, 0, context)
-    for sub in inputs:
-        with sub.handle:
+        for sub in inputs:
+            held.enter_context(sub.handle)
             wait_set.add_subscription(sub.handle)
-    wait_set.wait(wait_ns)
-    ready = wait_set.get_ready_entities("subscription")
+        wait_set.wait(wait_ns)
+        ready = wait_set.get_ready_entities("subscription")
     taken = 0
     for sub in inputs:
         if sub.handle.pointer not in ready:
