@@ -96,6 +96,61 @@ def test_a_falling_branch_that_rises_again_lifts_the_bracketed_peak() -> None:
             assert after.adhesion_limit == before.adhesion_limit
 
 
+def test_a_creepage_scattered_by_noise_has_not_been_beyond_where_it_is_held() -> None:
+    """Slip control at s = 0.008 with sigma_s = 0.001: single readings reach 0.011, past
+    a model s_opt of 0.0105, but the creepage surely reached stays below it, so the limit
+    keeps its extrapolation spread; and the scatter does not bracket the peak."""
+    g = LimitGuard(GATE)
+    rng = np.random.default_rng(3)
+    for i in range(500):
+        s = 0.008 + 0.001 * float(rng.standard_normal())
+        mu = 0.30 * s / 0.008 * (1.0 - 0.1 * (s - 0.008) / 0.008)  # falls beyond 0.008
+        m = AdhesionMeasurement(0.02 * i, "a1", 33.3, s, 1e-6, mu, SIGMA_MU**2)
+        g.observe(m, 1.0, False)
+    assert g.peak_creepage_seen < 0.008
+    assert not g.demonstrated.bracketed
+    lim = LimitEstimate(0.31, 0.002, 0.0105, 0.001)
+    assert g.publish(lim).limit.adhesion_limit_std > 3.0 * lim.adhesion_limit_std
+
+
+def _bracketed_then_held(factor: float, hold: float = 2.0) -> DemonstratedAdhesion:
+    """Swept up past the peak to s = 0.3 by t = 4 s, then held there for ``hold`` s on
+    a surface that transmits ``factor`` times what it did."""
+    d = DemonstratedAdhesion()
+    _sweep(d, np.linspace(0.001, 0.3, 200))
+    assert d.bracketed
+    for i in range(int(hold / 0.02)):
+        d.add(measurement(4.0 + 0.02 * i, 0.3, factor * (0.3 - 0.3 * 0.3)))
+    return d
+
+
+def test_a_falling_branch_that_falls_at_the_same_creepage_lowers_the_bracketed_peak() -> None:
+    """Held at s = 0.3, the rails transmit 12 % less than when the creepage first got
+    there (frictional heating): the bracketed peak comes down by about as much, and sigma
+    carries the fall; on a stationary surface the peak stays."""
+    lim = LimitEstimate(0.28, 0.01, 0.01, 0.001)
+    consistency = InnovationConsistency(GATE)
+    steady = trusted_limit(lim, _bracketed_then_held(1.0), consistency).limit
+    heated = _bracketed_then_held(0.88)
+    fallen = trusted_limit(lim, heated, consistency).limit
+    # at least the fall, less the 2 + 2 measurement sigmas it must show (0.004 / 0.21)
+    assert 0.88 <= heated.decline <= 0.88 + 4.0 * SIGMA_MU / 0.21 + 1e-3
+    assert fallen.adhesion_limit == pytest.approx(heated.decline * steady.adhesion_limit)
+    assert fallen.adhesion_limit_std >= (1.0 - heated.decline) * fallen.adhesion_limit
+
+
+def test_a_stationary_falling_branch_knows_the_peak_as_well_as_its_reference_did() -> None:
+    """The hold at s = 0.3 shows the surface as it was when the creepage first reached
+    0.3, not as it was at the peak: the bracket's age stays what it was then (the sweep
+    from the peak's creepage up to 0.3 went unobserved), it neither restarts nor grows."""
+    short, long = _bracketed_then_held(1.0, hold=1.0), _bracketed_then_held(1.0, hold=3.0)
+    assert short.decline == long.decline == 1.0
+    age_short = short.stamp - short.shown_at
+    age_long = long.stamp - long.shown_at
+    assert age_short == pytest.approx(age_long, abs=0.05)
+    assert 2.0 < age_short < 4.0  # the bound was last shown near s = 0.0125, at t ~ 0.1 s
+
+
 def test_consistent_innovations_pass_the_nis_test() -> None:
     rng = np.random.default_rng(5)
     c = InnovationConsistency(GATE)
@@ -144,9 +199,11 @@ def test_guard_forgets_the_surface_on_a_change() -> None:
     g = LimitGuard(GATE)
     for i in range(5):
         g.observe(measurement(0.02 * i, 0.02, 0.38), 1.0, False)
-    assert g.demonstrated.value > 0.37 and g.peak_creepage_seen == 0.02
-    g.observe(measurement(0.2, 0.01, 0.1), 50.0, True)
-    assert g.demonstrated.value == 0.0 and g.peak_creepage_seen == 0.01
+    sure = 0.02 - 2.0 * math.sqrt(2.5e-9)  # |s| - 2 sigma_s
+    assert g.demonstrated.value > 0.37 and g.peak_creepage_seen == pytest.approx(sure)
+    for i in range(3):
+        g.observe(measurement(0.2 + 0.02 * i, 0.01, 0.1), 50.0, i == 0)
+    assert g.demonstrated.value < 0.1 and g.peak_creepage_seen < 0.01
 
 
 def test_model_mismatch_is_a_warning_on_diagnostics_and_reads_back() -> None:

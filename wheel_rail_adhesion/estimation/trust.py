@@ -6,7 +6,8 @@ published limit consistent with what the measurements themselves show:
 
 - Extrapolation (:func:`widen_for_extrapolation`): the part of the limit above the adhesion
   the rails have demonstrated, and the share of the way to s_opt the creepage has not yet
-  travelled, are model extrapolation; sigma carries them.
+  travelled, are model extrapolation; sigma carries them. The creepage counts as reached
+  where it surely was (|s| - 2 sigma_s, three in a row), not where its noise scattered it.
 - Demonstrated adhesion (:class:`DemonstratedAdhesion`): the rails have transmitted
   |mu| - 2 sigma_mu since the last change of surface, so the peak is at least that — the
   data prove the bound. The published limit is never below it. Once the creepage has gone
@@ -18,7 +19,11 @@ published limit consistent with what the measurements themselves show:
   ageing spread (:data:`BRACKET_DRIFT`: the surface may drift since it was last seen),
   whatever the model says; when the falling branch later rises at a creepage no smaller
   (by more than :data:`RECOVERY_MIN`: the surface improved, e.g. cleaned by the sliding),
-  the peak is taken to have risen by as much, and sigma carries the rise. Otherwise a
+  the peak is taken to have risen by as much, and sigma carries the rise; when it
+  transmits less than it did earlier at a creepage no smaller (the surface declined, e.g.
+  frictional heating), the peak comes down by as much. A falling branch that is as high as
+  it was confirms the surface as it was then: the ageing spread restarts from the age it
+  had at that earlier time, so a stretch of creepage seen only once still counts. Otherwise a
   model limit whose 2-sigma band does not reach the bound is refuted, and the refuted gap
   goes into sigma (the peak may lie higher still). The bound holds
   at the speed it was shown at (the friction depends on the sliding speed, wet friction on
@@ -42,6 +47,7 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
+import numpy as np
 from scipy.stats import chi2
 
 from wheel_rail_adhesion.estimation.law_filter import CHANGE_MIN_CREEPAGE
@@ -63,11 +69,15 @@ peak may lie from the highest adhesion measured on the way through it (the sweep
 between measurements, a drift of the surface since). Chosen on the simulated sweeps
 sweep_dry_120 and sweep_no_effect (median errors 0.2-0.4 %, sigma within the sharpness target)."""
 BRACKET_DRIFT = 0.012
-"""Relative std a bracketed peak gains per sqrt(s) since the rails last showed it [1/sqrt(s)]
+"""Relative std a bracketed peak gains per sqrt(s) while nothing shows the surface [1/sqrt(s)]
 (a random walk of the surface, as the filters' ``parameter_drift``): frictional heating
-lowered the simulated dry peak by 13 % within 8 s at s = 0.3 (sweep_with_thermal), a
-drift the bracket cannot see until the creepage comes back. Chosen between that case's
-coverage and the clean sweeps' sharpness (sigma <= 5 % of the limit)."""
+lowered the simulated dry peak by 13 % within 8 s at s = 0.3 (sweep_with_thermal). Where
+the creepage returns to the bound's or to a falling-branch creepage seen before, the data
+show the drift (the decline and the recovery); over creepages seen for the first time
+nothing does. The trade between coverage and sharpness, on the matrix's sweeps: with 2 %
+the thermal sweeps' coverage rises (T25 80 -> 90 %, A24 85 -> 99 %) and three more sweeps
+fail the sharpness bound; with 5 % every thermal sweep but T24 reaches 98 % and the clean
+sweeps' sigma rises to ~10 % of the limit."""
 DEMONSTRATION_SIGMAS = 2.0
 """Measurement sigmas taken off |mu| before it counts as demonstrated [-] (~98 % one-sided)."""
 DEMONSTRATION_RUN = 3
@@ -89,10 +99,30 @@ improved while the peak was bracketed [-]. Chosen on the matrix's tune part: wit
 revisit shortfall) the noise of a clean sweep at 3x sensor noise and a torque 40 ms late
 (T07, T33) read as a rise and lifted the limit by 3-3.5 %; with 10 % no clean run moves,
 and the cleaning sweeps' coverage rises (T26 32 -> 74 %; accept part: A26, A37 likewise)."""
+FALLING_BIN = 0.02
+"""Width of the creepage bins of the falling branch's record, in ln|s| [-]: within 2 %
+of creepage a falling branch changes by ~0.2 % of its adhesion, a tenth of the 4 sigma
+a decline must show."""
+FALLING_RANGE = (1e-3, 1.0)
+"""|s| range of that record [-] (creepages outside are clipped to its ends)."""
+FALLING_AGE = 0.5
+"""Age a measurement reaches before it is a reference of the falling branch [s]: a
+surface that drifts is seen to drift over seconds, not between neighbouring measurements
+of a creepage sweep."""
 NIS_WINDOW = 50
 """Measurements in the window of the NIS test [-] (1 s at the default 50 Hz)."""
 NIS_TEST_PROBABILITY = 0.99
 """Probability of the NIS test's upper bound chi2(N)/N [-]."""
+
+
+_FALLING_LN = (math.log(FALLING_RANGE[0]), math.log(FALLING_RANGE[1]))
+_FALLING_BINS = int((_FALLING_LN[1] - _FALLING_LN[0]) / FALLING_BIN) + 1
+
+
+def _falling_bin(s: float) -> int:
+    """Bin of |s| [-] in the falling branch's record."""
+    ln = math.log(min(max(s, FALLING_RANGE[0]), FALLING_RANGE[1]))
+    return int((ln - _FALLING_LN[0]) / FALLING_BIN)
 
 
 def widen_for_extrapolation(
@@ -139,8 +169,43 @@ class DemonstratedAdhesion:
 
     def _forget_recovery(self) -> None:
         self.recovery = 1.0  # factor the surface has risen by while bracketed [-]
+        self.decline = 1.0  # factor the surface has fallen by while bracketed [-]
         self._floor = math.inf  # lowest |mu| + 2 sigma beyond the bound's creepage [-]
         self._floor_creepage = math.inf  # at which |s| [-]
+        # the falling branch's record, per creepage bin: the highest |mu| - 2 sigma, and
+        # the decline factor and bracket age it was measured under
+        self._falling = np.full(_FALLING_BINS, -math.inf)
+        self._falling_decline = np.ones(_FALLING_BINS)
+        self._falling_age = np.zeros(_FALLING_BINS)
+        self._maturing: deque[tuple[float, int, float, float, float]] = deque()
+
+    def _track_decline(self, s: float, stamp: float) -> None:
+        """While bracketed: whether the falling branch is as high as it was. A stationary
+        falling branch transmits at least as much at |s| as it did earlier at any creepage
+        no smaller; the highest such earlier |mu| - 2 sigma (at least :data:`FALLING_AGE`
+        old) is the reference. When the last :data:`DEMONSTRATION_RUN` measurements'
+        |mu| + 2 sigma all fall short of it, the surface has declined since the reference
+        by at least their ratio (frictional heating: Polach's curve scales with the
+        friction f far from the origin, at the peak and beyond alike, as in
+        :meth:`_track_recovery`); when they reach it, it is as it was then. Either way the
+        surface is known as well as it was at the reference: the decline composes with the
+        reference's, and the bracket's age is the reference's."""
+        maturing = self._maturing
+        while maturing and maturing[0][0] <= stamp - FALLING_AGE:
+            _, j, lower, decline, age = maturing.popleft()
+            if lower > self._falling[j]:
+                self._falling[j] = lower
+                self._falling_decline[j] = decline
+                self._falling_age[j] = age
+        k = _falling_bin(s)
+        best = k + int(np.argmax(self._falling[k:]))
+        reference = float(self._falling[best])
+        if reference > 0.0 and len(self._recent) == DEMONSTRATION_RUN:
+            upper = max(lo + 2.0 * DEMONSTRATION_SIGMAS * sd for lo, sd in self._recent)
+            self.decline = float(self._falling_decline[best]) * min(upper / reference, 1.0)
+            self.shown_at = max(self.shown_at, stamp - float(self._falling_age[best]))
+        age = max(stamp - self.shown_at, 0.0)
+        maturing.append((stamp, k, self._recent[-1][0], self.decline, age))
 
     def _track_recovery(self, s: float, mu: float, sigma: float) -> None:
         """While bracketed: the falling branch's lowest point, and by how much the rails
@@ -175,7 +240,8 @@ class DemonstratedAdhesion:
                 self.reset()
                 self._speed = speed
         elif (
-            s > self._creepage * REVISIT_BAND
+            s - DEMONSTRATION_SIGMAS * math.sqrt(max(m.creepage_var, 0.0))
+            > self._creepage * REVISIT_BAND  # surely beyond: not the creepage's noise
             and self._creepage >= CHANGE_MIN_CREEPAGE  # below it no curve has its peak
             and self._lowest_creepage * REVISIT_BAND <= self._creepage  # came up to it
             and abs(m.adhesion) < self.value
@@ -184,6 +250,7 @@ class DemonstratedAdhesion:
         self._recent.append((abs(m.adhesion) - DEMONSTRATION_SIGMAS * sigma, sigma))
         if self.bracketed and s > self._creepage * REVISIT_BAND:
             self._track_recovery(s, abs(m.adhesion), sigma)
+            self._track_decline(s, m.stamp)
         if len(self._recent) == DEMONSTRATION_RUN:
             shown, shown_sigma = min(self._recent)
             if shown > self.value:
@@ -258,9 +325,16 @@ def trusted_limit(
     sign = -1.0 if lim.adhesion_limit < 0 else 1.0
     if demonstrated.bracketed:
         recovery = demonstrated.recovery  # the surface improved since: by about as much
+        decline = demonstrated.decline  # or it fell
         peak = (demonstrated.value + DEMONSTRATION_SIGMAS * demonstrated.sigma) * recovery
+        peak *= decline
         age = max(demonstrated.stamp - demonstrated.shown_at, 0.0)
-        relative = math.sqrt(BRACKET_SPREAD**2 + BRACKET_DRIFT**2 * age + (recovery - 1.0) ** 2)
+        relative = math.sqrt(
+            BRACKET_SPREAD**2
+            + BRACKET_DRIFT**2 * age
+            + (recovery - 1.0) ** 2
+            + (1.0 - decline) ** 2
+        )
         spread = math.hypot(DEMONSTRATION_SIGMAS * demonstrated.sigma, relative * peak)
         out = LimitEstimate(
             sign * peak, factor * spread, lim.optimal_creepage, lim.optimal_creepage_std
@@ -290,6 +364,7 @@ class LimitGuard:
         self.demonstrated = DemonstratedAdhesion()
         self.consistency = InnovationConsistency(gate)
         self.peak_creepage_seen = 0.0
+        self._recent_creepage: deque[float] = deque(maxlen=DEMONSTRATION_RUN)
 
     def reset(self) -> None:
         """Forget everything (a time jump)."""
@@ -300,14 +375,25 @@ class LimitGuard:
         """Forget what the old surface showed (a change of surface)."""
         self.demonstrated.reset()
         self.peak_creepage_seen = 0.0
+        self._recent_creepage.clear()
 
     def observe(self, m: AdhesionMeasurement, nis: float, surface_change: bool) -> None:
         """Take the measurement the filters just used and the leading filter's NIS."""
         if surface_change:
             self.forget_surface()
-        self.peak_creepage_seen = max(self.peak_creepage_seen, abs(m.creepage))
+        self._see_creepage(m)
         self.demonstrated.add(m)
         self.consistency.add(nis)
+
+    def _see_creepage(self, m: AdhesionMeasurement) -> None:
+        """The largest creepage surely reached: |s| - 2 sigma_s, the smallest of the last
+        :data:`DEMONSTRATION_RUN` (as the demonstrated adhesion), so that the noise of the
+        creepage, which scatters a held creepage past a nearby s_opt, does not count as
+        having been there."""
+        sure = abs(m.creepage) - DEMONSTRATION_SIGMAS * math.sqrt(max(m.creepage_var, 0.0))
+        self._recent_creepage.append(sure)
+        if len(self._recent_creepage) == DEMONSTRATION_RUN:
+            self.peak_creepage_seen = max(self.peak_creepage_seen, min(self._recent_creepage))
 
     def publish(self, lim: LimitEstimate) -> TrustedLimit:
         """The limit to publish from the model's ``lim`` (:func:`widen_for_extrapolation`,
