@@ -17,6 +17,7 @@ from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
     NIS_WINDOW,
     RECOVERY_MIN,
+    UNLOCATED_SPREAD,
     DemonstratedAdhesion,
     InnovationConsistency,
     LimitGuard,
@@ -149,6 +150,27 @@ def test_a_stationary_falling_branch_knows_the_peak_as_well_as_its_reference_did
     age_long = long.stamp - long.shown_at
     assert age_short == pytest.approx(age_long, abs=0.05)
     assert 2.0 < age_short < 4.0  # the bound was last shown near s = 0.0125, at t ~ 0.1 s
+
+
+def test_a_falling_branch_risen_above_the_peak_leaves_the_new_peak_unlocated() -> None:
+    """Held at s = 0.3 past a bracketed peak of 0.3, the rails come to transmit 0.32 (the
+    sliding cleaned the surface): the bound rises to it, but the new surface's peak lies
+    at a creepage not seen since, so the limit carries UNLOCATED_SPREAD until the creepage
+    comes back below the new bound's."""
+    g = LimitGuard(GATE)
+    for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
+        mu = 0.3 * (2.0 * s / 0.01) / (1.0 + (s / 0.01) ** 2) if s < 0.01 else 0.3 - 0.3 * s
+        g.observe(measurement(0.02 * i, float(s), float(mu)), 1.0, False)
+    assert g.demonstrated.bracketed and not g.demonstrated.peak_unlocated
+    for i in range(50):
+        g.observe(measurement(4.0 + 0.02 * i, 0.3, 0.32), 1.0, False)
+    lim = LimitEstimate(0.33, 0.005, 0.2, 0.01)
+    assert g.demonstrated.peak_unlocated and not g.demonstrated.bracketed
+    assert g.publish(lim).limit.adhesion_limit_std >= UNLOCATED_SPREAD * 0.33
+    for i, s in enumerate(np.linspace(0.3, 0.1, 50)):  # back down the new falling branch
+        g.observe(measurement(5.0 + 0.02 * i, float(s), 0.33), 1.0, False)
+    assert not g.demonstrated.peak_unlocated
+    assert g.publish(lim).limit.adhesion_limit_std < 0.1 * 0.33
 
 
 def test_consistent_innovations_pass_the_nis_test() -> None:

@@ -23,7 +23,10 @@ published limit consistent with what the measurements themselves show:
   transmits less than it did earlier at a creepage no smaller (the surface declined, e.g.
   frictional heating), the peak comes down by as much. A falling branch that is as high as
   it was confirms the surface as it was then: the ageing spread restarts from the age it
-  had at that earlier time, so a stretch of creepage seen only once still counts. Otherwise a
+  had at that earlier time, so a stretch of creepage seen only once still counts. When the
+  falling branch rises above the bracketed peak itself, the bound follows it, but the new
+  surface's peak lies at a creepage not seen since: sigma carries :data:`UNLOCATED_SPREAD`
+  until the creepage comes back below the new bound's. Otherwise a
   model limit whose 2-sigma band does not reach the bound is refuted, and the refuted gap
   goes into sigma (the peak may lie higher still). The bound holds
   at the speed it was shown at (the friction depends on the sliding speed, wet friction on
@@ -57,6 +60,12 @@ from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 EXTRAPOLATION_SPREAD = 0.5
 """Std of the limit per unit of its extrapolation above the adhesion actually measured
 [-]: with 0.5 the 2-sigma band always reaches down to the demonstrated adhesion."""
+UNLOCATED_SPREAD = 0.3
+"""Relative std of the limit while the data do not locate the peak [-]
+(:attr:`DemonstratedAdhesion.peak_unlocated`: the falling branch rose past a bracketed peak,
+the surface changed while the wheel slid): the new peak lies at a creepage below every one
+seen since, where only the model speaks, and a falling branch hardly tells how high it
+rises (cleaning during a sweep at s = 0.2: the model's limit 33 % low)."""
 CREEPAGE_REACH_SPREAD = 0.15
 """Relative std of the limit while the creepage has not reached s_opt at all [-]; it
 shrinks linearly to 0 as the largest creepage seen approaches s_opt."""
@@ -126,14 +135,14 @@ def _falling_bin(s: float) -> int:
 
 
 def widen_for_extrapolation(
-    lim: LimitEstimate, demonstrated: float, peak_creepage_seen: float
+    lim: LimitEstimate, demonstrated: float, peak_creepage_seen: float, unlocated: bool = False
 ) -> LimitEstimate:
     """Widen sigma by what the model extrapolates: the part of the limit above the
     adhesion ``demonstrated`` [-] since the last surface change, and the share of the way
     to s_opt the creepage (largest |s| seen, ``peak_creepage_seen`` [-]) has not yet
     travelled. The data bound the peak from below; beyond, only the model speaks, and with
     few points on the lower branch the filter's covariance alone claims more than the data
-    hold."""
+    hold. ``unlocated``: the data do not locate the peak (:data:`UNLOCATED_SPREAD`)."""
     gap = max(abs(lim.adhesion_limit) - demonstrated, 0.0)
     s_opt = max(abs(lim.optimal_creepage), 1e-9)
     reach = min(max(1.0 - peak_creepage_seen / s_opt, 0.0), 1.0)
@@ -141,6 +150,7 @@ def widen_for_extrapolation(
         lim.adhesion_limit_std**2
         + (EXTRAPOLATION_SPREAD * gap) ** 2
         + (CREEPAGE_REACH_SPREAD * reach * lim.adhesion_limit) ** 2
+        + (UNLOCATED_SPREAD * lim.adhesion_limit if unlocated else 0.0) ** 2
     )
     return LimitEstimate(lim.adhesion_limit, std, lim.optimal_creepage, lim.optimal_creepage_std)
 
@@ -161,11 +171,20 @@ class DemonstratedAdhesion:
         self._speed = math.nan  # at which vehicle speed [m/s]
         self._short_run = 0  # revisits in a row that fell short of the bound
         self.bracketed = False  # the adhesion fell short of the bound beyond its creepage
+        self._risen_beyond = False  # the bound was raised beyond a bracketed peak's creepage
         self.shown_at = math.nan  # when the rails last showed the bound [s]
         self.stamp = math.nan  # the newest measurement's [s]
         self._lowest_creepage = math.inf  # smallest |s| since the reset [-]
         self._forget_recovery()
         self._recent: deque[tuple[float, float]] = deque(maxlen=DEMONSTRATION_RUN)
+
+    @property
+    def peak_unlocated(self) -> bool:
+        """The falling branch rose above a bracketed peak (the surface improved while the
+        wheel slid, e.g. cleaned), and the creepage has not been below the new bound's
+        since: the new peak lies at a creepage below every one seen on the new surface,
+        higher than the bound by an amount the data do not tell."""
+        return self._risen_beyond
 
     def _forget_recovery(self) -> None:
         self.recovery = 1.0  # factor the surface has risen by while bracketed [-]
@@ -229,6 +248,8 @@ class DemonstratedAdhesion:
         sigma = math.sqrt(max(m.adhesion_var, 0.0))
         s = abs(m.creepage)
         self._lowest_creepage = min(self._lowest_creepage, s)
+        if s * REVISIT_BAND < self._creepage:
+            self._risen_beyond = False  # below the bound's creepage: the new curve is seen
         if self._creepage / REVISIT_BAND <= s <= self._creepage * REVISIT_BAND:
             short = abs(m.adhesion) + DEMONSTRATION_SIGMAS * sigma
             short_of_bound = short < (1.0 - REVISIT_SHORTFALL) * self.value
@@ -254,6 +275,8 @@ class DemonstratedAdhesion:
         if len(self._recent) == DEMONSTRATION_RUN:
             shown, shown_sigma = min(self._recent)
             if shown > self.value:
+                beyond = s > self._creepage * REVISIT_BAND
+                self._risen_beyond = self._risen_beyond or (self.bracketed and beyond)
                 self.value, self.sigma, self._creepage = shown, shown_sigma, s
                 self.bracketed = False
                 self.shown_at = m.stamp
@@ -398,5 +421,6 @@ class LimitGuard:
     def publish(self, lim: LimitEstimate) -> TrustedLimit:
         """The limit to publish from the model's ``lim`` (:func:`widen_for_extrapolation`,
         then :func:`trusted_limit`)."""
-        widened = widen_for_extrapolation(lim, self.demonstrated.value, self.peak_creepage_seen)
+        d = self.demonstrated
+        widened = widen_for_extrapolation(lim, d.value, self.peak_creepage_seen, d.peak_unlocated)
         return trusted_limit(widened, self.demonstrated, self.consistency)
