@@ -6,8 +6,13 @@ the estimator to :meth:`LiveAnalysis.observe`; it keeps the measured pairs of th
 ``window`` seconds per axle and, every ``period`` seconds of data, submits them to one
 worker process (``concurrent.futures``) that runs the forward selection of
 :mod:`wheel_rail_adhesion.analysis.selection` on them (the effects on the prediction; the
-stamping delays need the raw samples and are an offline matter). ``observe`` never waits:
-it only looks whether the worker is done. When the worker's effects pass the gates and
+stamping delays need the raw samples and are an offline matter). Live (the node),
+``observe`` never waits: it only looks whether the worker is done. A replay runs many times
+faster than the data's clock, so there the worker is granted ``latency`` seconds of data
+time instead: the analysis of a window submitted at stamp t is adopted once the data reach
+t + latency, and ``observe`` waits for it then if it is not done. The replay's estimates
+are then the same on any machine, and they show what the node gets from a worker that
+needs ``latency`` seconds per analysis. When the worker's effects pass the gates and
 differ from those adopted, ``observe`` returns an :class:`Adoption` - the params of
 model.yaml and the effects' states at the window's end - which the caller hands to
 :meth:`~wheel_rail_adhesion.estimation.estimator.AdhesionEstimator.adopt`. A worker that
@@ -21,7 +26,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 from collections import deque
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
@@ -36,6 +41,11 @@ LIVE_WINDOW = 12.0
 """Measurements the live analysis looks back over [s]."""
 LIVE_PERIOD = 3.0
 """Data time between two analyses [s]."""
+REPLAY_LATENCY = LIVE_PERIOD
+"""Data time a replay grants the worker per analysis [s]: one analysis per period, as a
+worker that keeps up live does."""
+REPLAY_TIMEOUT = 600.0
+"""Wall time a replay waits for one analysis before it counts it as failed [s]."""
 MIN_PAIRS = 100
 """Fewest measured pairs with creepage a window needs to be analysed."""
 
@@ -111,7 +121,9 @@ class LiveAnalysis:
         *,
         window: float = LIVE_WINDOW,
         period: float = LIVE_PERIOD,
+        latency: float | None = None,
         start_method: str = "spawn",
+        task: Callable[..., Adoption | None] = analyse_window,
     ) -> None:
         if config.friction_law == "auto":
             config = EstimatorConfig.from_params(
@@ -121,6 +133,10 @@ class LiveAnalysis:
         self._config_params = config.to_params()
         self.window = window
         self.period = period
+        self.latency = latency
+        self._task = task  # the worker's function: analyse_window (a test may pass another)
+        self._due = -math.inf  # data time at which the running task is collected [s]
+        self._newest = -math.inf  # newest estimate's stamp [s]
         self._pairs: dict[str, deque[tuple[float, float, float, float, float]]] = {
             a: deque() for a in rig.axles
         }
@@ -142,10 +158,30 @@ class LiveAnalysis:
             if isinstance(out, AdhesionEstimate):
                 pairs = self._pairs[out.axle]
                 pairs.append((out.stamp, out.vehicle_speed, out.creepage, out.adhesion, 0.0))
+                self._newest = max(self._newest, out.stamp)
                 while pairs and pairs[0][0] < out.stamp - self.window:
                     pairs.popleft()
                 if self._future is None and out.stamp >= self._next[out.axle]:
                     self._submit(out.axle, out.stamp)
+        if self.latency is not None:
+            return self._collect_when_due()
+        return self._collect()
+
+    def _collect_when_due(self) -> list[Adoption]:
+        """With ``latency``: the running analysis once the data reach its due time, waited
+        for (at most :data:`REPLAY_TIMEOUT`) if the worker is not done by then."""
+        future = self._future
+        if future is None or self._newest < self._due:
+            return []
+        try:
+            future.result(timeout=REPLAY_TIMEOUT)
+        except Exception:  # failed or timed out: _collect counts it
+            if not future.done():
+                future.cancel()
+                self._future = None
+                self.failures += 1
+                self.last_error = f"no result within {REPLAY_TIMEOUT:g} s"
+                return []
         return self._collect()
 
     def _submit(self, axle: str, stamp: float) -> None:
@@ -156,8 +192,9 @@ class LiveAnalysis:
         columns = np.array(pairs)
         try:
             self._future = self._executor.submit(
-                analyse_window, self._rig_params, self._config_params, axle, columns
+                self._task, self._rig_params, self._config_params, axle, columns
             )
+            self._due = stamp + (self.latency or 0.0)
             self.analyses += 1
         except RuntimeError as err:  # the pool is broken or shut down
             self.failures += 1

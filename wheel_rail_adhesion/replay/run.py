@@ -167,7 +167,8 @@ def _run(
     live: LiveAnalysis | None = None,
 ) -> None:
     """The replay loop: every sample into the estimator, every output to the files; with
-    ``live`` the effects its worker finds are adopted as they come (never waited for)."""
+    ``live`` the effects its worker finds are adopted as they come (on the data clock: see
+    :class:`~wheel_rail_adhesion.analysis.live.LiveAnalysis`'s ``latency``)."""
     from tqdm import tqdm
 
     bar = tqdm(
@@ -263,9 +264,9 @@ def replay(
         outputs = _Outputs(writer, rig.axles)
         live = None
         if auto_effects:
-            from wheel_rail_adhesion.analysis.live import LiveAnalysis
+            from wheel_rail_adhesion.analysis.live import REPLAY_LATENCY, LiveAnalysis
 
-            live = LiveAnalysis(rig, config)
+            live = LiveAnalysis(rig, config, latency=REPLAY_LATENCY)
         started = time.perf_counter()
         try:
             _run(samples, estimator, outputs, progress=progress, live=live)
