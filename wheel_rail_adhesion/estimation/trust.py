@@ -50,9 +50,9 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
-import numpy as np
 from scipy.stats import chi2
 
+from wheel_rail_adhesion.estimation.falling_branch import FallingBranch
 from wheel_rail_adhesion.estimation.law_filter import CHANGE_MIN_CREEPAGE
 from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
@@ -62,10 +62,10 @@ EXTRAPOLATION_SPREAD = 0.5
 [-]: with 0.5 the 2-sigma band always reaches down to the demonstrated adhesion."""
 UNLOCATED_SPREAD = 0.3
 """Relative std of the limit while the data do not locate the peak [-]
-(:attr:`DemonstratedAdhesion.peak_unlocated`: the falling branch rose past a bracketed peak,
-the surface changed while the wheel slid): the new peak lies at a creepage below every one
-seen since, where only the model speaks, and a falling branch hardly tells how high it
-rises (cleaning during a sweep at s = 0.2: the model's limit 33 % low)."""
+(:attr:`DemonstratedAdhesion.peak_unlocated`: the falling branch rose past a bracketed
+peak): the new peak lies at a creepage below every one seen since, where only the model
+speaks, and a falling branch hardly tells how high it rises (cleaning during a sweep at
+s = 0.2: the model's limit 33 % low)."""
 CREEPAGE_REACH_SPREAD = 0.15
 """Relative std of the limit while the creepage has not reached s_opt at all [-]; it
 shrinks linearly to 0 as the largest creepage seen approaches s_opt."""
@@ -108,30 +108,10 @@ improved while the peak was bracketed [-]. Chosen on the matrix's tune part: wit
 revisit shortfall) the noise of a clean sweep at 3x sensor noise and a torque 40 ms late
 (T07, T33) read as a rise and lifted the limit by 3-3.5 %; with 10 % no clean run moves,
 and the cleaning sweeps' coverage rises (T26 32 -> 74 %; accept part: A26, A37 likewise)."""
-FALLING_BIN = 0.02
-"""Width of the creepage bins of the falling branch's record, in ln|s| [-]: within 2 %
-of creepage a falling branch changes by ~0.2 % of its adhesion, a tenth of the 4 sigma
-a decline must show."""
-FALLING_RANGE = (1e-3, 1.0)
-"""|s| range of that record [-] (creepages outside are clipped to its ends)."""
-FALLING_AGE = 0.5
-"""Age a measurement reaches before it is a reference of the falling branch [s]: a
-surface that drifts is seen to drift over seconds, not between neighbouring measurements
-of a creepage sweep."""
 NIS_WINDOW = 50
 """Measurements in the window of the NIS test [-] (1 s at the default 50 Hz)."""
 NIS_TEST_PROBABILITY = 0.99
 """Probability of the NIS test's upper bound chi2(N)/N [-]."""
-
-
-_FALLING_LN = (math.log(FALLING_RANGE[0]), math.log(FALLING_RANGE[1]))
-_FALLING_BINS = int((_FALLING_LN[1] - _FALLING_LN[0]) / FALLING_BIN) + 1
-
-
-def _falling_bin(s: float) -> int:
-    """Bin of |s| [-] in the falling branch's record."""
-    ln = math.log(min(max(s, FALLING_RANGE[0]), FALLING_RANGE[1]))
-    return int((ln - _FALLING_LN[0]) / FALLING_BIN)
 
 
 def widen_for_extrapolation(
@@ -191,40 +171,25 @@ class DemonstratedAdhesion:
         self.decline = 1.0  # factor the surface has fallen by while bracketed [-]
         self._floor = math.inf  # lowest |mu| + 2 sigma beyond the bound's creepage [-]
         self._floor_creepage = math.inf  # at which |s| [-]
-        # the falling branch's record, per creepage bin: the highest |mu| - 2 sigma, and
-        # the decline factor and bracket age it was measured under
-        self._falling = np.full(_FALLING_BINS, -math.inf)
-        self._falling_decline = np.ones(_FALLING_BINS)
-        self._falling_age = np.zeros(_FALLING_BINS)
-        self._maturing: deque[tuple[float, int, float, float, float]] = deque()
+        self._falling = FallingBranch()
 
     def _track_decline(self, s: float, stamp: float) -> None:
-        """While bracketed: whether the falling branch is as high as it was. A stationary
-        falling branch transmits at least as much at |s| as it did earlier at any creepage
-        no smaller; the highest such earlier |mu| - 2 sigma (at least :data:`FALLING_AGE`
-        old) is the reference. When the last :data:`DEMONSTRATION_RUN` measurements'
-        |mu| + 2 sigma all fall short of it, the surface has declined since the reference
-        by at least their ratio (frictional heating: Polach's curve scales with the
-        friction f far from the origin, at the peak and beyond alike, as in
-        :meth:`_track_recovery`); when they reach it, it is as it was then. Either way the
-        surface is known as well as it was at the reference: the decline composes with the
-        reference's, and the bracket's age is the reference's."""
-        maturing = self._maturing
-        while maturing and maturing[0][0] <= stamp - FALLING_AGE:
-            _, j, lower, decline, age = maturing.popleft()
-            if lower > self._falling[j]:
-                self._falling[j] = lower
-                self._falling_decline[j] = decline
-                self._falling_age[j] = age
-        k = _falling_bin(s)
-        best = k + int(np.argmax(self._falling[k:]))
-        reference = float(self._falling[best])
-        if reference > 0.0 and len(self._recent) == DEMONSTRATION_RUN:
+        """While bracketed: whether the falling branch is as high as it was
+        (:mod:`~wheel_rail_adhesion.estimation.falling_branch`). When the last
+        :data:`DEMONSTRATION_RUN` measurements' |mu| + 2 sigma all fall short of the
+        reference, the surface has declined since the reference by at least their ratio
+        (frictional heating: Polach's curve scales with the friction f far from the origin,
+        at the peak and beyond alike, as in :meth:`_track_recovery`); when they reach it,
+        it is as it was then. Either way the surface is known as well as it was at the
+        reference: the decline composes with the reference's, and the bracket's age is
+        the reference's."""
+        ref = self._falling.reference(s, stamp)
+        if ref is not None and len(self._recent) == DEMONSTRATION_RUN:
             upper = max(lo + 2.0 * DEMONSTRATION_SIGMAS * sd for lo, sd in self._recent)
-            self.decline = float(self._falling_decline[best]) * min(upper / reference, 1.0)
-            self.shown_at = max(self.shown_at, stamp - float(self._falling_age[best]))
+            self.decline = ref.decline * min(upper / ref.lower, 1.0)
+            self.shown_at = max(self.shown_at, stamp - ref.age)
         age = max(stamp - self.shown_at, 0.0)
-        maturing.append((stamp, k, self._recent[-1][0], self.decline, age))
+        self._falling.record(s, stamp, self._recent[-1][0], self.decline, age)
 
     def _track_recovery(self, s: float, mu: float, sigma: float) -> None:
         """While bracketed: the falling branch's lowest point, and by how much the rails
@@ -349,8 +314,8 @@ def trusted_limit(
     if demonstrated.bracketed:
         recovery = demonstrated.recovery  # the surface improved since: by about as much
         decline = demonstrated.decline  # or it fell
-        peak = (demonstrated.value + DEMONSTRATION_SIGMAS * demonstrated.sigma) * recovery
-        peak *= decline
+        shown = demonstrated.value + DEMONSTRATION_SIGMAS * demonstrated.sigma
+        peak = shown * recovery * decline
         age = max(demonstrated.stamp - demonstrated.shown_at, 0.0)
         relative = math.sqrt(
             BRACKET_SPREAD**2

@@ -1,0 +1,31 @@
+"""The falling branch's record: references at a creepage no smaller, once old enough."""
+
+from __future__ import annotations
+
+import pytest
+
+from wheel_rail_adhesion.estimation.falling_branch import FALLING_AGE, FallingBranch
+
+
+def test_a_reading_is_a_reference_only_once_it_is_old_enough() -> None:
+    branch = FallingBranch()
+    branch.record(0.2, 1.0, 0.25, 1.0, 2.0)
+    assert branch.reference(0.2, 1.0 + 0.5 * FALLING_AGE) is None
+    ref = branch.reference(0.2, 1.0 + FALLING_AGE)
+    assert ref is not None and (ref.lower, ref.decline, ref.age) == (0.25, 1.0, 2.0)
+
+
+def test_the_reference_is_the_highest_at_a_creepage_no_smaller() -> None:
+    """Readings at s = 0.1 (0.30), 0.2 (0.25), 0.3 (0.20): at s = 0.15 the reference is
+    the one at 0.2 (the one at 0.1 lies below, where a falling branch is higher); above
+    every creepage recorded there is none."""
+    branch = FallingBranch()
+    for i, (s, lower) in enumerate(((0.1, 0.30), (0.2, 0.25), (0.3, 0.20))):
+        branch.record(s, 0.1 * i, lower, 0.9 + 0.01 * i, float(i))
+    later = 10.0
+    ref = branch.reference(0.15, later)
+    assert ref is not None
+    assert ref.lower == 0.25 and ref.decline == pytest.approx(0.91) and ref.age == 1.0
+    assert branch.reference(0.5, later) is None
+    within_a_bin = branch.reference(0.1 * 1.005, later)  # the same bin as s = 0.1
+    assert within_a_bin is not None and within_a_bin.lower == 0.30
