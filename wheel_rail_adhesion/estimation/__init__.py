@@ -13,6 +13,7 @@ Modules:
     law_bank: a bank of law filters with model probabilities (``friction_law: auto``).
     limit_propagation: the limit's mean and spread by the unscented transform.
     trust: what the published limit may claim, checked against the data.
+    falling_branch: a bracketed peak's falling branch as the rails showed it (for trust).
     settings: the estimator's settings (``EstimatorConfig``) and their params keys.
     estimator: the estimator that runs all of it per axle.
     outputs: what it says per axle (``AdhesionEstimate``, ``AxleStatus``).
@@ -26,6 +27,7 @@ __all__ = [
     "alignment",
     "creep_curve",
     "estimator",
+    "falling_branch",
     "law_bank",
     "law_filter",
     "limit_propagation",
