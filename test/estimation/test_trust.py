@@ -55,11 +55,15 @@ def test_demonstrated_adhesion_restarts_at_another_speed_and_when_not_transmitte
     assert d.value == 0.0
 
 
+def _curve(s: float) -> float:
+    """A creep curve peaking at 0.3 at s = 0.01, falling beyond."""
+    return 0.3 * (2.0 * s / 0.01) / (1.0 + (s / 0.01) ** 2) if s < 0.01 else 0.3 - 0.3 * s
+
+
 def _sweep(d: DemonstratedAdhesion, creepages: np.ndarray, t0: float = 0.0) -> None:
-    """A creep curve peaking at 0.3 at s = 0.01 (falling beyond), swept over ``creepages``."""
+    """:func:`_curve` swept over ``creepages``."""
     for i, s in enumerate(creepages):
-        mu = 0.3 * (2.0 * s / 0.01) / (1.0 + (s / 0.01) ** 2) if s < 0.01 else 0.3 - 0.3 * s
-        d.add(measurement(t0 + 0.02 * i, float(s), float(mu)))
+        d.add(measurement(t0 + 0.02 * i, float(s), _curve(float(s))))
 
 
 def test_a_peak_is_bracketed_only_when_the_creepage_came_up_through_it() -> None:
@@ -159,8 +163,7 @@ def test_a_falling_branch_risen_above_the_peak_leaves_the_new_peak_unlocated() -
     comes back below the new bound's."""
     g = LimitGuard(GATE)
     for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
-        mu = 0.3 * (2.0 * s / 0.01) / (1.0 + (s / 0.01) ** 2) if s < 0.01 else 0.3 - 0.3 * s
-        g.observe(measurement(0.02 * i, float(s), float(mu)), 1.0, False)
+        g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
     assert g.demonstrated.bracketed and not g.demonstrated.peak_unlocated
     for i in range(50):
         g.observe(measurement(4.0 + 0.02 * i, 0.3, 0.32), 1.0, False)

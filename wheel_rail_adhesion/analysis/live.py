@@ -27,7 +27,7 @@ import math
 import multiprocessing
 from collections import deque
 from collections.abc import Callable, Iterable, Mapping
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -173,15 +173,11 @@ class LiveAnalysis:
         future = self._future
         if future is None or self._newest < self._due:
             return []
-        try:
-            future.result(timeout=REPLAY_TIMEOUT)
-        except Exception:  # failed or timed out: _collect counts it
-            if not future.done():
-                future.cancel()
-                self._future = None
-                self.failures += 1
-                self.last_error = f"no result within {REPLAY_TIMEOUT:g} s"
-                return []
+        if not wait([future], timeout=REPLAY_TIMEOUT).done:
+            self._future = None  # abandoned: the pool runs it to its end, unread
+            self.failures += 1
+            self.last_error = f"no result within {REPLAY_TIMEOUT:g} s"
+            return []
         return self._collect()
 
     def _submit(self, axle: str, stamp: float) -> None:

@@ -114,6 +114,12 @@ NIS_TEST_PROBABILITY = 0.99
 """Probability of the NIS test's upper bound chi2(N)/N [-]."""
 
 
+def sure_creepage(m: AdhesionMeasurement) -> float:
+    """|s| - 2 sigma_s [-]: the creepage the measurement surely reached, not where the
+    creepage's noise scattered it."""
+    return abs(m.creepage) - DEMONSTRATION_SIGMAS * math.sqrt(max(m.creepage_var, 0.0))
+
+
 def widen_for_extrapolation(
     lim: LimitEstimate, demonstrated: float, peak_creepage_seen: float, unlocated: bool = False
 ) -> LimitEstimate:
@@ -188,8 +194,12 @@ class DemonstratedAdhesion:
             upper = max(lo + 2.0 * DEMONSTRATION_SIGMAS * sd for lo, sd in self._recent)
             self.decline = ref.decline * min(upper / ref.lower, 1.0)
             self.shown_at = max(self.shown_at, stamp - ref.age)
-        age = max(stamp - self.shown_at, 0.0)
-        self._falling.record(s, stamp, self._recent[-1][0], self.decline, age)
+        self._falling.record(s, stamp, self._recent[-1][0], self.decline, self.age_at(stamp))
+
+    def age_at(self, stamp: float) -> float:
+        """Time from when the rails last showed the surface as the bracket holds it to
+        ``stamp`` [s]."""
+        return max(stamp - self.shown_at, 0.0)
 
     def _track_recovery(self, s: float, mu: float, sigma: float) -> None:
         """While bracketed: the falling branch's lowest point, and by how much the rails
@@ -226,8 +236,7 @@ class DemonstratedAdhesion:
                 self.reset()
                 self._speed = speed
         elif (
-            s - DEMONSTRATION_SIGMAS * math.sqrt(max(m.creepage_var, 0.0))
-            > self._creepage * REVISIT_BAND  # surely beyond: not the creepage's noise
+            sure_creepage(m) > self._creepage * REVISIT_BAND  # not the creepage's noise
             and self._creepage >= CHANGE_MIN_CREEPAGE  # below it no curve has its peak
             and self._lowest_creepage * REVISIT_BAND <= self._creepage  # came up to it
             and abs(m.adhesion) < self.value
@@ -316,10 +325,9 @@ def trusted_limit(
         decline = demonstrated.decline  # or it fell
         shown = demonstrated.value + DEMONSTRATION_SIGMAS * demonstrated.sigma
         peak = shown * recovery * decline
-        age = max(demonstrated.stamp - demonstrated.shown_at, 0.0)
         relative = math.sqrt(
             BRACKET_SPREAD**2
-            + BRACKET_DRIFT**2 * age
+            + BRACKET_DRIFT**2 * demonstrated.age_at(demonstrated.stamp)
             + (recovery - 1.0) ** 2
             + (1.0 - decline) ** 2
         )
@@ -378,8 +386,7 @@ class LimitGuard:
         :data:`DEMONSTRATION_RUN` (as the demonstrated adhesion), so that the noise of the
         creepage, which scatters a held creepage past a nearby s_opt, does not count as
         having been there."""
-        sure = abs(m.creepage) - DEMONSTRATION_SIGMAS * math.sqrt(max(m.creepage_var, 0.0))
-        self._recent_creepage.append(sure)
+        self._recent_creepage.append(sure_creepage(m))
         if len(self._recent_creepage) == DEMONSTRATION_RUN:
             self.peak_creepage_seen = max(self.peak_creepage_seen, min(self._recent_creepage))
 
