@@ -15,6 +15,7 @@ from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
+    EFFECT_LIFT_SPREAD,
     NIS_WINDOW,
     RECOVERY_MIN,
     UNLOCATED_SPREAD,
@@ -174,6 +175,38 @@ def test_a_falling_branch_risen_above_the_peak_leaves_the_new_peak_unlocated() -
         g.observe(measurement(5.0 + 0.02 * i, float(s), 0.33), 1.0, False)
     assert not g.demonstrated.peak_unlocated
     assert g.publish(lim).limit.adhesion_limit_std < 0.1 * 0.33
+
+
+def test_a_bracketed_peak_follows_the_friction_scale_of_the_effects() -> None:
+    """Bracketed under an effect's friction scale 1, the peak is held on the base curve:
+    once the effect (cleaning) scales the friction by 1.5, what the rails transmit at
+    s = 0.3 is 1.5 times the old falling branch, no rise of the base curve, and the
+    published peak is the bracket times 1.5. Before the rails show the curve under the
+    new scale, the lift is the model's alone and sigma carries it."""
+    g = LimitGuard(GATE)
+    for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
+        g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False, 1.0)
+    assert g.demonstrated.bracketed
+    lim = LimitEstimate(0.28, 0.005, 0.01, 0.001)
+    bracket = g.publish(lim, 1.0).limit
+    scale = 1.5
+    said = g.publish(LimitEstimate(scale * 0.28, scale * 0.005, 0.01, 0.001), scale).limit
+    assert said.adhesion_limit == pytest.approx(scale * bracket.adhesion_limit)
+    # no data under the new scale yet: the lift is the effect model's word, sigma carries it
+    lifted = EFFECT_LIFT_SPREAD * (scale - 1.0) * said.adhesion_limit
+    assert said.adhesion_limit_std >= lifted
+    for i in range(50):
+        g.observe(measurement(4.0 + 0.02 * i, 0.3, scale * _curve(0.3)), 1.0, False, scale)
+    assert g.demonstrated.bracketed and not g.demonstrated.peak_unlocated
+    scaled = g.publish(LimitEstimate(scale * 0.28, scale * 0.005, 0.01, 0.001), scale).limit
+    assert scaled.adhesion_limit == pytest.approx(scale * bracket.adhesion_limit, rel=1e-3)
+    assert scale * bracket.adhesion_limit_std <= scaled.adhesion_limit_std < lifted  # shown
+    unscaled = LimitGuard(GATE)  # the same data with the scale unknown: a rise, unlocated
+    for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
+        unscaled.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
+    for i in range(50):
+        unscaled.observe(measurement(4.0 + 0.02 * i, 0.3, scale * _curve(0.3)), 1.0, False)
+    assert unscaled.demonstrated.peak_unlocated
 
 
 def test_consistent_innovations_pass_the_nis_test() -> None:

@@ -223,9 +223,10 @@ class _Axle:
                 for name, s in zip(self.bank.names, steps, strict=True)
             )
         surface_change = any(s.surface_change for s in steps)
-        self.guard.observe(m, steps[int(self.bank.probabilities.argmax())].nis, surface_change)
+        leading = steps[int(self.bank.probabilities.argmax())]
+        self.guard.observe(m, leading.nis, surface_change, scale)
         bank = self.bank.limit(m.vehicle_speed, scale)
-        trusted = self.guard.publish(bank.limit)
+        trusted = self.guard.publish(bank.limit, scale)
         lim = trusted.limit
         if self.guard.peak_creepage_seen < EXCITATION_FRACTION * lim.optimal_creepage:
             status = EstimateStatus.NOT_EXCITED

@@ -48,7 +48,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from scipy.stats import chi2
 
@@ -108,6 +108,11 @@ improved while the peak was bracketed [-]. Chosen on the matrix's tune part: wit
 revisit shortfall) the noise of a clean sweep at 3x sensor noise and a torque 40 ms late
 (T07, T33) read as a rise and lifted the limit by 3-3.5 %; with 10 % no clean run moves,
 and the cleaning sweeps' coverage rises (T26 32 -> 74 %; accept part: A26, A37 likewise)."""
+EFFECT_LIFT_SPREAD = 1.0
+"""Std of the published limit per unit of the relative change of the effects' friction
+scale since the data last showed the curve [-]: that change is the effect model's word
+alone (as a rise of the falling branch is the data's word alone, and sigma carries it
+whole; :meth:`DemonstratedAdhesion._track_recovery`)."""
 NIS_WINDOW = 50
 """Measurements in the window of the NIS test [-] (1 s at the default 50 Hz)."""
 NIS_TEST_PROBABILITY = 0.99
@@ -361,6 +366,7 @@ class LimitGuard:
         self.consistency = InnovationConsistency(gate)
         self.peak_creepage_seen = 0.0
         self._recent_creepage: deque[float] = deque(maxlen=DEMONSTRATION_RUN)
+        self._shown_scale = 1.0  # the effects' friction scale when the data last showed it
 
     def reset(self) -> None:
         """Forget everything (a time jump)."""
@@ -373,12 +379,28 @@ class LimitGuard:
         self.peak_creepage_seen = 0.0
         self._recent_creepage.clear()
 
-    def observe(self, m: AdhesionMeasurement, nis: float, surface_change: bool) -> None:
-        """Take the measurement the filters just used and the leading filter's NIS."""
+    def observe(
+        self,
+        m: AdhesionMeasurement,
+        nis: float,
+        surface_change: bool,
+        friction_scale: float = 1.0,
+    ) -> None:
+        """Take the measurement the filters just used and the leading filter's NIS.
+
+        ``friction_scale`` [-]: the factor the model's effects put on the friction now
+        (cleaning, heating; 1 without effects). The data are kept on the base curve,
+        |mu| / scale, the very curve the law filters fit, so that what the rails showed
+        under one scale bounds the peak under another by the ratio of the scales (Polach's
+        curve scales with the friction where eps is large, at the peak and beyond alike;
+        :meth:`DemonstratedAdhesion._track_recovery`)."""
         if surface_change:
             self.forget_surface()
         self._see_creepage(m)
-        self.demonstrated.add(m)
+        shown_at = self.demonstrated.shown_at
+        self.demonstrated.add(_on_base_curve(m, friction_scale))
+        if self.demonstrated.shown_at != shown_at or math.isnan(shown_at):
+            self._shown_scale = friction_scale  # the data showed the curve under this scale
         self.consistency.add(nis)
 
     def _see_creepage(self, m: AdhesionMeasurement) -> None:
@@ -390,9 +412,40 @@ class LimitGuard:
         if len(self._recent_creepage) == DEMONSTRATION_RUN:
             self.peak_creepage_seen = max(self.peak_creepage_seen, min(self._recent_creepage))
 
-    def publish(self, lim: LimitEstimate) -> TrustedLimit:
+    def publish(self, lim: LimitEstimate, friction_scale: float = 1.0) -> TrustedLimit:
         """The limit to publish from the model's ``lim`` (:func:`widen_for_extrapolation`,
-        then :func:`trusted_limit`)."""
+        then :func:`trusted_limit`), checked on the base curve and scaled back by the
+        effects' ``friction_scale`` [-] now (:meth:`observe`)."""
         d = self.demonstrated
-        widened = widen_for_extrapolation(lim, d.value, self.peak_creepage_seen, d.peak_unlocated)
-        return trusted_limit(widened, self.demonstrated, self.consistency)
+        base = _scaled(lim, 1.0 / friction_scale)
+        widened = widen_for_extrapolation(base, d.value, self.peak_creepage_seen, d.peak_unlocated)
+        trusted = trusted_limit(widened, self.demonstrated, self.consistency)
+        out = _scaled(trusted.limit, friction_scale)
+        lift = friction_scale / self._shown_scale - 1.0
+        if lift != 0.0:  # only the effects' model says the friction moved by as much
+            std = math.hypot(out.adhesion_limit_std, EFFECT_LIFT_SPREAD * lift * out.adhesion_limit)
+            out = LimitEstimate(
+                out.adhesion_limit, std, out.optimal_creepage, out.optimal_creepage_std
+            )
+        return TrustedLimit(out, trusted.mismatch)
+
+
+def _on_base_curve(m: AdhesionMeasurement, friction_scale: float) -> AdhesionMeasurement:
+    """``m`` with its adhesion [-] and variance divided by the effects' friction scale."""
+    if friction_scale == 1.0:
+        return m
+    return replace(
+        m, adhesion=m.adhesion / friction_scale, adhesion_var=m.adhesion_var / friction_scale**2
+    )
+
+
+def _scaled(lim: LimitEstimate, factor: float) -> LimitEstimate:
+    """``lim`` with its limit and sigma [-] multiplied by ``factor`` (s_opt kept)."""
+    if factor == 1.0:
+        return lim
+    return LimitEstimate(
+        lim.adhesion_limit * factor,
+        lim.adhesion_limit_std * factor,
+        lim.optimal_creepage,
+        lim.optimal_creepage_std,
+    )
