@@ -62,11 +62,6 @@ def test_analyze_names_the_undeclared_effect(
     assert report["truth_rmse_after"] < report["truth_rmse_before"]  # against the simulator
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="forward selection adds thermal after cleaning on this sweep; replayed with that "
-    "model.yaml the mean limit error is 18.2 % against 16.8 % without it",
-)
 def test_replay_with_model_yaml_lowers_the_limit_error_under_adhesion_recovery(
     recordings: dict[str, Path], tmp_path: Path
 ) -> None:
