@@ -34,7 +34,9 @@ from wheel_rail_adhesion.estimation.estimator import (
     EstimatorConfig,
 )
 from wheel_rail_adhesion.estimation.samples import Sample
+from wheel_rail_adhesion.physics.effects import EFFECTS as EFFECTS_BY_NAME
 from wheel_rail_adhesion.physics.effects import Drivers, Effect
+from wheel_rail_adhesion.physics.parameters import Parameter
 
 Array = NDArray[np.float64]
 
@@ -44,6 +46,12 @@ CV_FOLDS = 5
 """Contiguous folds of the blocked cross-validation."""
 CV_MARGIN = 0.8
 """A candidate must bring the held-out RMSE below this fraction of the base model's."""
+TRANSITION = 0.5
+"""Half-width of the stretch around a change of surface left out of the fits [s] (the
+change-point test's window, :data:`~wheel_rail_adhesion.analysis.segments.STEP_WINDOW`)."""
+LIMIT_MARGIN = 1e-3
+"""Share of a parameter's range next to a non-zero bound that counts as at the limit of
+what is physically plausible [-] (:func:`at_plausibility_limit`)."""
 BIC_MARGIN = 10.0
 """...and lower the BIC by at least this much ("very strong" evidence above 10, Kass &
 Raftery 1995)."""
@@ -74,6 +82,18 @@ class MeasuredSeries:
     @property
     def n_segments(self) -> int:
         return len(self.changes) + 1
+
+    @property
+    def settled(self) -> NDArray[np.bool_]:
+        """The pairs further than :data:`TRANSITION` from every change of surface: the
+        ones the laws and effects are fitted to and scored on. Around a change the rail
+        is neither surface (a water film building up, a slip controller overshooting as
+        the adhesion drops), and the change-point test places the change only to within
+        its window; the effects are still stepped through the transition."""
+        keep = np.ones(len(self.t), bool)
+        for change in self.changes:
+            keep &= np.abs(self.t - change) > TRANSITION
+        return keep
 
     def drivers(self) -> Drivers:
         return Drivers(self.t, self.vehicle_speed, self.creepage, self.adhesion, self.normal_load)
@@ -214,16 +234,17 @@ class CreepModel:
     def fit(
         self,
         series: MeasuredSeries,
-        mask: Array | None = None,
+        mask: NDArray[np.bool_] | None = None,
         start: Array | None = None,
         warm: Mapping[str, float] | None = None,
     ) -> Array:
-        """Least-squares parameters on the measurements selected by ``mask``."""
-        mask = np.ones(len(series), bool) if mask is None else mask
+        """Least-squares parameters on the measurements selected by ``mask`` (and
+        settled: :attr:`MeasuredSeries.settled`)."""
+        used = series.settled if mask is None else mask & series.settled
         starts = self.starts(series, warm) if start is None else [start]
 
         def residual(z: Array) -> Array:
-            return (self.predict(z, series) - series.adhesion)[mask]
+            return (self.predict(z, series) - series.adhesion)[used]
 
         results = [
             least_squares(residual, z0, method="trf", x_scale=1.0, max_nfev=400) for z0 in starts
@@ -248,7 +269,7 @@ def fit_model(
     outside the least squares, e.g. delays)."""
     z = model.fit(series, warm=warm)
     pred = model.predict(z, series)
-    r = pred - series.adhesion
+    r = (pred - series.adhesion)[series.settled]
     law, eff = model.split(z)
     k = model.n_parameters + extra_parameters
     rmse = float(np.sqrt(np.mean(r * r)))
@@ -266,13 +287,14 @@ def blocked_cv_rmse(
     for k in range(series.n_segments):
         idx = np.flatnonzero(segment == k)
         fold[idx] = np.minimum((np.arange(idx.size) * folds) // max(idx.size, 1), folds - 1)
+    settled = series.settled
     squared = 0.0
     for f in range(folds):
         held = fold == f
         z = model.fit(series, mask=~held, start=start)
-        r = (model.predict(z, series) - series.adhesion)[held]
+        r = (model.predict(z, series) - series.adhesion)[held & settled]
         squared += float(r @ r)
-    return math.sqrt(squared / len(series))
+    return math.sqrt(squared / max(int(settled.sum()), 1))
 
 
 @dataclass
@@ -353,10 +375,43 @@ def score_candidate(
 
 def earns(candidate: CandidateScore, current: CandidateScore) -> bool:
     """The gates: held-out RMSE below CV_MARGIN of the current model's AND BIC lower by
-    BIC_MARGIN."""
+    BIC_MARGIN, with no fitted parameter of the new effect at a limit of its physical
+    range (:func:`at_plausibility_limit`)."""
     return (
-        candidate.cv_rmse < CV_MARGIN * current.cv_rmse and candidate.bic < current.bic - BIC_MARGIN
+        candidate.cv_rmse < CV_MARGIN * current.cv_rmse
+        and candidate.bic < current.bic - BIC_MARGIN
+        and not at_plausibility_limit(candidate)
     )
+
+
+def at_plausibility_limit(candidate: CandidateScore) -> bool:
+    """Whether a fitted parameter of the candidate's effect lies within LIMIT_MARGIN of a
+    non-zero bound of its range. A zero bound is a natural value (no loss, no onset, an
+    immediate response); the others bound what is physically plausible, and an effect that
+    needs a value there does not explain the residual but absorbs a misfit no candidate
+    models (e.g. a friction trend with the speed under slip control, where the sliding
+    velocity s V that the law already depends on moves with V alone). Ranges spanning two
+    decades or more are measured on a log scale."""
+    effect = EFFECTS_BY_NAME.get(candidate.effect)
+    if effect is None or not effect.changes_prediction:
+        return False
+    for p in effect.parameters:
+        value = candidate.parameters.get(p.name)
+        if value is None:
+            continue
+        position = _position_in_range(p, value)
+        if (p.lower != 0.0 and position < LIMIT_MARGIN) or (
+            p.upper != 0.0 and position > 1.0 - LIMIT_MARGIN
+        ):
+            return True
+    return False
+
+
+def _position_in_range(p: Parameter, value: float) -> float:
+    """Where ``value`` lies in [lower, upper], 0 to 1 (log scale over two decades or more)."""
+    if p.lower > 0.0 and p.upper / p.lower >= 100.0:
+        return math.log(value / p.lower) / math.log(p.upper / p.lower)
+    return (value - p.lower) / (p.upper - p.lower)
 
 
 def choose_effect(base: CandidateScore, scores: Mapping[str, CandidateScore]) -> str:
