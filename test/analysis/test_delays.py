@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
-from wheel_rail_adhesion.analysis.delays import Remeasurement, roughness, search_delays
+from wheel_rail_adhesion.analysis.delays import (
+    EffectCorrection,
+    Remeasurement,
+    roughness,
+    search_delays,
+)
 from wheel_rail_adhesion.estimation.samples import BRAKE_TORQUE, VEHICLE_SPEED, WHEEL_SPEED, Sample
 from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG as RIG
 
@@ -13,14 +20,23 @@ AXLE = RIG.axles[0]
 SPEED = 33.3  # m/s
 
 
-def synthetic(wheel_lag: float, torque_lag: float) -> list[Sample]:
+def cleaned(tt: np.ndarray) -> np.ndarray:
+    """A friction scale [-] that rises while the creepage is high and falls back as it
+    drops (a layer cleaned by the sliding and returning)."""
+    return 1.0 + 0.2 * np.sin(np.pi * (tt - 1.0) / 4.0) ** 2  # highest a second past s_max
+
+
+def synthetic(
+    wheel_lag: float, torque_lag: float, scale: Callable[[np.ndarray], np.ndarray] | None = None
+) -> list[Sample]:
     """Braking through a creepage cycle 0 -> 0.04 -> 0 every 4 s on mu(s) = 0.3 (1 -
-    exp(-s/0.004)); each channel stamped its lag late (stamp t shows the value of t - lag)."""
+    exp(-s/0.004)), times ``scale(t)`` if given; each channel stamped its lag late (stamp t
+    shows the value of t - lag)."""
     t = np.arange(0.0, 12.0, 0.005)
 
     def state(tt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         s = 0.02 * (1.0 - np.cos(2.0 * np.pi * tt / 4.0))
-        mu = 0.3 * (1.0 - np.exp(-s / 0.004))
+        mu = 0.3 * (1.0 - np.exp(-s / 0.004)) * (1.0 if scale is None else scale(tt))
         return s, mu
 
     def omega(tt: np.ndarray) -> np.ndarray:
@@ -61,6 +77,18 @@ def test_no_lag_no_delay() -> None:
     found = search_delays(remeasure, np.arange(1.0, 11.0, 0.02), min_creepage=3e-4)
     assert abs(found.brake_torque_delay - found.wheel_speed_delay) <= 0.005
     assert found.roughness > 0.5 * found.roughness_at_zero  # nothing to gain
+
+
+def test_an_effect_taken_off_the_pairs_is_no_delay() -> None:
+    """Friction that moves with time opens branches as a lag does: left in the pairs, a
+    delay is fitted to it; with the model's effect taken off, none is."""
+    remeasure = Remeasurement(synthetic(0.0, 0.0, cleaned), RIG, AXLE, derivative_window=0.04)
+    t = np.arange(1.0, 11.0, 0.02)
+    raw = search_delays(remeasure, t, min_creepage=3e-4)
+    assert abs(raw.brake_torque_delay - raw.wheel_speed_delay) > 0.01
+    correction = EffectCorrection(t, np.zeros(t.size), cleaned(t))
+    found = search_delays(remeasure, t, min_creepage=3e-4, correction=correction)
+    assert abs(found.brake_torque_delay - found.wheel_speed_delay) <= 0.005
 
 
 def test_roughness_is_the_noise_floor_on_one_curve_and_grows_with_a_loop() -> None:

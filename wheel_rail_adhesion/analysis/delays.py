@@ -129,7 +129,30 @@ def roughness(s: Array, mu: Array) -> Array:
     return np.asarray(np.mean(step * step, axis=-1))
 
 
-def _scores(remeasure: Remeasurement, t: Array, wheel: Array, torque: Array) -> Array:
+@dataclass(frozen=True)
+class EffectCorrection:
+    """What the model's effects do at measurement times ``t`` [s]: the creepage shift [-]
+    to add and the friction scale [-] to divide the adhesion by, so that the pairs of a
+    stationary curve with those effects lie on one curve again."""
+
+    t: Array
+    shift: Array
+    scale: Array
+
+    def apply(self, t: Array, s: Array, mu: Array) -> tuple[Array, Array]:
+        """(s + shift, mu / scale) at times ``t`` (the correction interpolated there)."""
+        shift = np.interp(t, self.t, self.shift)
+        scale = np.interp(t, self.t, self.scale)
+        return s + shift, mu / scale
+
+
+def _scores(
+    remeasure: Remeasurement,
+    t: Array,
+    wheel: Array,
+    torque: Array,
+    correction: EffectCorrection | None = None,
+) -> Array:
     """Roughness for every (wheel delay, torque delay) of the two grids [s]: the wheel
     delay sets the order in s, all torque delays are scored at once against it."""
     g, ws = remeasure.grid, remeasure.wheelset
@@ -140,23 +163,36 @@ def _scores(remeasure: Remeasurement, t: Array, wheel: Array, torque: Array) -> 
         omega = np.interp(t + dw, g, remeasure.omega)
         inertial = ws.wheel_inertia * np.interp(t + dw, g, remeasure.acceleration)
         s = np.asarray(creepage(speed, omega, ws.wheel_radius), dtype=float)
-        out[i] = roughness(s, (torques + inertial) / ws.torque_per_adhesion)
+        mu = (torques + inertial) / ws.torque_per_adhesion
+        if correction is not None:
+            s, mu = correction.apply(t, s, mu)
+        out[i] = roughness(s, mu)
     return out
 
 
 def search_delays(
-    remeasure: Remeasurement, t: Array, *, min_creepage: float, limit: float = DELAY_RANGE
+    remeasure: Remeasurement,
+    t: Array,
+    *,
+    min_creepage: float,
+    limit: float = DELAY_RANGE,
+    correction: EffectCorrection | None = None,
 ) -> DelaySearch:
     """Grid search over (d_w, d_T) in [-limit, limit]^2 at COARSE_STEP, refined at
-    FINE_STEP within one coarse step of the best, at measurement times ``t`` [s]."""
+    FINE_STEP within one coarse step of the best, at measurement times ``t`` [s].
+
+    ``correction``: the effects already in the model, taken off the pairs before they are
+    scored. An effect that moves the curve with time (the layer cleaned on the way up in
+    creepage and back on the way down) opens branches as a lag does; left in the pairs,
+    a delay would be fitted to it."""
     s0, _ = remeasure.pairs(t, 0.0, 0.0)
     t = t[np.abs(s0) >= min_creepage]  # the pairs the analyser fits
     coarse = np.round(np.arange(-limit, limit + 1e-9, COARSE_STEP), 4)
-    scores = _scores(remeasure, t, coarse, coarse)
+    scores = _scores(remeasure, t, coarse, coarse, correction)
     i, j = np.unravel_index(int(np.argmin(scores)), scores.shape)
     fine = np.round(np.arange(-COARSE_STEP, COARSE_STEP + 1e-9, FINE_STEP), 4)
     wheel, torque = coarse[i] + fine, coarse[j] + fine
-    scores = _scores(remeasure, t, wheel, torque)
+    scores = _scores(remeasure, t, wheel, torque, correction)
     k, m = np.unravel_index(int(np.argmin(scores)), scores.shape)
-    zero = float(_scores(remeasure, t, np.zeros(1), np.zeros(1))[0, 0])
+    zero = float(_scores(remeasure, t, np.zeros(1), np.zeros(1), correction)[0, 0])
     return DelaySearch(float(wheel[k]) + 0.0, float(torque[m]) + 0.0, float(scores[k, m]), zero)

@@ -220,12 +220,7 @@ class CreepModel:
     def predict(self, z: Array, series: MeasuredSeries) -> Array:
         """Predicted mu [-] at every measurement of ``series`` for parameters ``z``."""
         law, eff = self.split(z)
-        n = len(series)
-        shift, scale = np.zeros(n), np.ones(n)
-        drivers = series.drivers()
-        for effect in self.effects:
-            ds, ms = effect.series(eff | effect.fixed_values(drivers), drivers)
-            shift, scale = shift + ds, scale * ms
+        shift, scale = effect_series(self.effects, eff, series)
         rows = law[0] if self.n_segments == 1 else law[np.minimum(series.segment, len(law) - 1)]
         return self.curve.adhesion(
             rows, series.creepage + shift, series.vehicle_speed, friction_scale=scale
@@ -250,6 +245,20 @@ class CreepModel:
             least_squares(residual, z0, method="trf", x_scale=1.0, max_nfev=400) for z0 in starts
         ]
         return min(results, key=lambda r: r.cost).x
+
+
+def effect_series(
+    effects: Sequence[Effect], parameters: Mapping[str, float], series: MeasuredSeries
+) -> tuple[Array, Array]:
+    """(creepage shift [-], friction scale [-]) of ``effects`` with ``parameters`` at every
+    measurement of ``series``: the shifts add, the scales multiply."""
+    n = len(series)
+    shift, scale = np.zeros(n), np.ones(n)
+    drivers = series.drivers()
+    for effect in effects:
+        ds, ms = effect.series(dict(parameters) | effect.fixed_values(drivers), drivers)
+        shift, scale = shift + ds, scale * ms
+    return shift, scale
 
 
 def _bic(residual: Array, k: int) -> float:

@@ -19,13 +19,19 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import replace
 
-from wheel_rail_adhesion.analysis.delays import DelaySearch, Remeasurement, search_delays
+from wheel_rail_adhesion.analysis.delays import (
+    DelaySearch,
+    EffectCorrection,
+    Remeasurement,
+    search_delays,
+)
 from wheel_rail_adhesion.analysis.fit import (
     MIN_CREEPAGE,
     Analysis,
     CandidateScore,
     MeasuredSeries,
     earns,
+    effect_series,
     measure,
     score_candidate,
 )
@@ -45,11 +51,16 @@ speed's is pinned at 0: only relative lags are identifiable)."""
 
 
 def find_delays(
-    samples: Sequence[Sample], rig: RigParameters, config: EstimatorConfig, series: MeasuredSeries
+    samples: Sequence[Sample],
+    rig: RigParameters,
+    config: EstimatorConfig,
+    series: MeasuredSeries,
+    correction: EffectCorrection | None = None,
 ) -> DelaySearch:
-    """The stamping delays that put the pairs of ``series`` on one curve."""
+    """The stamping delays that put the pairs of ``series`` on one curve (with the
+    effects of ``correction`` taken off)."""
     remeasure = Remeasurement(samples, rig, series.axle, derivative_window=config.derivative_window)
-    return search_delays(remeasure, series.t, min_creepage=MIN_CREEPAGE)
+    return search_delays(remeasure, series.t, min_creepage=MIN_CREEPAGE, correction=correction)
 
 
 def analyze_samples(
@@ -137,6 +148,12 @@ def _round(
             scores[name] = score
             continue
         assert delay_search is not None
+        if effects:  # searched again with the model's effects taken off the pairs
+            assert current.fit is not None
+            correction = EffectCorrection(
+                series.t, *effect_series(effects, current.fit.effect_parameters, series)
+            )
+            delay_search = find_delays(samples, rig, config, series, correction)
         delays = delay_search.delays
         if max(abs(d) for d in delays.values()) < MIN_DELAY:  # within the grid of zero:
             if have:  # scored in the first round already, it cannot earn later
