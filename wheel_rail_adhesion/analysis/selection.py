@@ -11,7 +11,10 @@ passes (forward stepwise selection; Hastie, Tibshirani & Friedman 2009, sec. 3.3
 The sensor-delay candidate is the recording re-measured through the estimator's path with
 the stamping delays of :mod:`wheel_rail_adhesion.analysis.delays` (vehicle speed pinned at
 0: only the lags between channels are identifiable), the current effects refitted on it;
-its two delays count as parameters in the BIC.
+its two delays count as parameters in the BIC. Once an effect is in the model, the delays
+are searched again with that effect taken off the pairs
+(:class:`~wheel_rail_adhesion.analysis.delays.EffectCorrection`): an effect that moves the
+curve in time opens branches as a late channel does.
 """
 
 from __future__ import annotations

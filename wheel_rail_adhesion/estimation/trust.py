@@ -42,6 +42,13 @@ published limit consistent with what the measurements themselves show:
   the window fits again.
 
 Either finding sets the estimate's status ``model_mismatch``.
+
+With effects in the model (a params file from ``analyze``), the checks run on the base
+curve, the one the law filters fit: each |mu| divided by the effects' friction scale at
+its moment, the published limit multiplied by the scale now (:meth:`LimitGuard.observe`).
+A peak bracketed before the sliding cleaned the rail so rises with the cleaning effect and
+falls as the layer returns; the part of that move the rails have not shown since is the
+effect model's word alone, and sigma carries it (:data:`EFFECT_LIFT_SPREAD`).
 """
 
 from __future__ import annotations
@@ -420,14 +427,9 @@ class LimitGuard:
         base = _scaled(lim, 1.0 / friction_scale)
         widened = widen_for_extrapolation(base, d.value, self.peak_creepage_seen, d.peak_unlocated)
         trusted = trusted_limit(widened, self.demonstrated, self.consistency)
-        out = _scaled(trusted.limit, friction_scale)
-        lift = friction_scale / self._shown_scale - 1.0
-        if lift != 0.0:  # only the effects' model says the friction moved by as much
-            std = math.hypot(out.adhesion_limit_std, EFFECT_LIFT_SPREAD * lift * out.adhesion_limit)
-            out = LimitEstimate(
-                out.adhesion_limit, std, out.optimal_creepage, out.optimal_creepage_std
-            )
-        return TrustedLimit(out, trusted.mismatch)
+        lift = friction_scale / self._shown_scale - 1.0  # the effects' word alone
+        spread = EFFECT_LIFT_SPREAD * lift * friction_scale * trusted.limit.adhesion_limit
+        return TrustedLimit(_scaled(trusted.limit, friction_scale, spread), trusted.mismatch)
 
 
 def _on_base_curve(m: AdhesionMeasurement, friction_scale: float) -> AdhesionMeasurement:
@@ -439,13 +441,14 @@ def _on_base_curve(m: AdhesionMeasurement, friction_scale: float) -> AdhesionMea
     )
 
 
-def _scaled(lim: LimitEstimate, factor: float) -> LimitEstimate:
-    """``lim`` with its limit and sigma [-] multiplied by ``factor`` (s_opt kept)."""
-    if factor == 1.0:
+def _scaled(lim: LimitEstimate, factor: float, spread: float = 0.0) -> LimitEstimate:
+    """``lim`` with its limit and sigma [-] multiplied by ``factor`` and ``spread`` [-]
+    added to sigma in quadrature (s_opt kept)."""
+    if factor == 1.0 and spread == 0.0:
         return lim
     return LimitEstimate(
         lim.adhesion_limit * factor,
-        lim.adhesion_limit_std * factor,
+        math.hypot(lim.adhesion_limit_std * factor, spread),
         lim.optimal_creepage,
         lim.optimal_creepage_std,
     )
