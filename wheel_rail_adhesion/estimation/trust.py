@@ -43,12 +43,10 @@ published limit consistent with what the measurements themselves show:
 
 Either finding sets the estimate's status ``model_mismatch``.
 
-With effects in the model (a params file from ``analyze``), the checks run on the base
-curve, the one the law filters fit: each |mu| divided by the effects' friction scale at
-its moment, the published limit multiplied by the scale now (:meth:`LimitGuard.observe`).
-A peak bracketed before the sliding cleaned the rail so rises with the cleaning effect and
-falls as the layer returns; the part of that move the rails have not shown since is the
-effect model's word alone, and sigma carries it (:data:`EFFECT_LIFT_SPREAD`).
+With effects in the model (``analyze``'s params file) the checks run on the base curve
+the law filters fit: |mu| over the effects' friction scale then, the limit times the scale
+now (:meth:`LimitGuard.observe`); a move of the scale the rails have not shown since is
+the effect model's word alone, and sigma carries it (:data:`EFFECT_LIFT_SPREAD`).
 """
 
 from __future__ import annotations
@@ -395,12 +393,10 @@ class LimitGuard:
     ) -> None:
         """Take the measurement the filters just used and the leading filter's NIS.
 
-        ``friction_scale`` [-]: the factor the model's effects put on the friction now
-        (cleaning, heating; 1 without effects). The data are kept on the base curve,
-        |mu| / scale, the very curve the law filters fit, so that what the rails showed
-        under one scale bounds the peak under another by the ratio of the scales (Polach's
-        curve scales with the friction where eps is large, at the peak and beyond alike;
-        :meth:`DemonstratedAdhesion._track_recovery`)."""
+        ``friction_scale`` [-]: the factor the effects put on the friction now (1 without
+        effects). The data are kept on the base curve, |mu| / scale, so that what the
+        rails showed under one scale bounds the peak under another by the scales' ratio
+        (Polach's curve scales with f at the peak and beyond alike)."""
         if surface_change:
             self.forget_surface()
         self._see_creepage(m)
