@@ -34,8 +34,7 @@ from wheel_rail_adhesion.estimation.estimator import (
     EstimatorConfig,
 )
 from wheel_rail_adhesion.estimation.samples import Sample
-from wheel_rail_adhesion.physics.effects import EFFECTS as EFFECTS_BY_NAME
-from wheel_rail_adhesion.physics.effects import Drivers, Effect
+from wheel_rail_adhesion.physics.effects import EFFECTS, Drivers, Effect
 from wheel_rail_adhesion.physics.parameters import Parameter
 
 Array = NDArray[np.float64]
@@ -401,14 +400,11 @@ def at_plausibility_limit(candidate: CandidateScore) -> bool:
     models (e.g. a friction trend with the speed under slip control, where the sliding
     velocity s V that the law already depends on moves with V alone). Ranges spanning two
     decades or more are measured on a log scale."""
-    effect = EFFECTS_BY_NAME.get(candidate.effect)
+    effect = EFFECTS.get(candidate.effect)
     if effect is None or not effect.changes_prediction:
         return False
     for p in effect.parameters:
-        value = candidate.parameters.get(p.name)
-        if value is None:
-            continue
-        position = _position_in_range(p, value)
+        position = _position_in_range(p, candidate.parameters[p.name])
         if (p.lower != 0.0 and position < LIMIT_MARGIN) or (
             p.upper != 0.0 and position > 1.0 - LIMIT_MARGIN
         ):
@@ -425,7 +421,7 @@ def _position_in_range(p: Parameter, value: float) -> float:
 
 def choose_effect(base: CandidateScore, scores: Mapping[str, CandidateScore]) -> str:
     """The candidate with the lowest held-out error among those that earn their
-    parameters (CV_MARGIN and BIC_MARGIN), else 'none'."""
+    parameters (:func:`earns`), else 'none'."""
     earning = [s for s in scores.values() if earns(s, base)]
     if not earning:
         return "none"

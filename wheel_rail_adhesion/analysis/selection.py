@@ -19,7 +19,7 @@ curve in time opens branches as a late channel does.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 
 from wheel_rail_adhesion.analysis.delays import (
@@ -44,7 +44,7 @@ from wheel_rail_adhesion.errors import ConfigurationError
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.estimator import EstimatorConfig, make_contact
 from wheel_rail_adhesion.estimation.samples import Sample
-from wheel_rail_adhesion.physics.effects import EFFECTS, SensorDelay
+from wheel_rail_adhesion.physics.effects import EFFECTS, Effect, SensorDelay
 
 MIN_DELAY = 0.002
 """Delays found below this on every channel [s] are no candidate (the search's grid)."""
@@ -54,15 +54,17 @@ speed's is pinned at 0: only relative lags are identifiable)."""
 
 
 def find_delays(
-    samples: Sequence[Sample],
-    rig: RigParameters,
-    config: EstimatorConfig,
+    remeasure: Remeasurement,
     series: MeasuredSeries,
-    correction: EffectCorrection | None = None,
+    effects: Sequence[Effect] = (),
+    parameters: Mapping[str, float] | None = None,
 ) -> DelaySearch:
-    """The stamping delays that put the pairs of ``series`` on one curve (with the
-    effects of ``correction`` taken off)."""
-    remeasure = Remeasurement(samples, rig, series.axle, derivative_window=config.derivative_window)
+    """The stamping delays that put the pairs of ``series`` on one curve, with the
+    ``effects`` already in the model (at ``parameters``) taken off the pairs."""
+    correction = None
+    if effects:
+        shift, scale = effect_series(effects, parameters or {}, series)
+        correction = EffectCorrection(series.t, shift, scale)
     return search_delays(remeasure, series.t, min_creepage=MIN_CREEPAGE, correction=correction)
 
 
@@ -95,12 +97,16 @@ def analyze_samples(
         names = [n for n in names if EFFECTS[n].changes_prediction]
     series = replace(series, changes=find_surface_changes(curve, series))
     base = score_candidate(curve, series, None, "none")
-    delay_search = find_delays(samples, rig, config, series) if SensorDelay.name in names else None
+    remeasure = (
+        Remeasurement(samples, rig, series.axle, derivative_window=config.derivative_window)
+        if SensorDelay.name in names
+        else None
+    )
     current = base
     chosen: list[CandidateScore] = []
     rounds: list[dict[str, CandidateScore]] = []
     while True:
-        scores = _round(curve, samples, rig, config, current, chosen, names, delay_search)
+        scores = _round(curve, samples, rig, config, current, chosen, names, remeasure)
         if not scores:
             break
         rounds.append(scores)
@@ -130,7 +136,7 @@ def _round(
     current: CandidateScore,
     chosen: Sequence[CandidateScore],
     names: Sequence[str],
-    delay_search: DelaySearch | None,
+    remeasure: Remeasurement | None,
 ) -> dict[str, CandidateScore]:
     """Every remaining candidate added to the current model, scored."""
     assert current.series is not None and current.fit is not None
@@ -150,14 +156,8 @@ def _round(
             score.delays = current.delays
             scores[name] = score
             continue
-        assert delay_search is not None
-        if effects:  # searched again with the model's effects taken off the pairs
-            assert current.fit is not None
-            correction = EffectCorrection(
-                series.t, *effect_series(effects, current.fit.effect_parameters, series)
-            )
-            delay_search = find_delays(samples, rig, config, series, correction)
-        delays = delay_search.delays
+        assert remeasure is not None
+        delays = find_delays(remeasure, series, effects, warm).delays
         if max(abs(d) for d in delays.values()) < MIN_DELAY:  # within the grid of zero:
             if have:  # scored in the first round already, it cannot earn later
                 continue

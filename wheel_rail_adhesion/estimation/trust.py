@@ -402,7 +402,7 @@ class LimitGuard:
         self._see_creepage(m)
         shown_at = self.demonstrated.shown_at
         self.demonstrated.add(_on_base_curve(m, friction_scale))
-        if self.demonstrated.shown_at != shown_at or math.isnan(shown_at):
+        if self.demonstrated.shown_at != shown_at:  # NaN, never equal: also after a reset
             self._shown_scale = friction_scale  # the data showed the curve under this scale
         self.consistency.add(nis)
 
