@@ -88,6 +88,30 @@ def test_a_synthetic_effect_is_named_and_halves_the_held_out_error(
     assert scores[name].cv_rmse <= 0.5 * base.cv_rmse
 
 
+def test_the_batched_jacobian_is_the_finite_difference_of_the_prediction(series, curve) -> None:
+    """CreepModel.jacobian (the law columns of each segment in one batched evaluation)
+    equals scipy's '2-point' differences of CreepModel.predict, column by column, with two
+    segments and two effects (a creepage shift and a friction scale)."""
+    from scipy.optimize._numdiff import approx_derivative
+
+    split = replace(series, changes=(float(series.t[len(series) // 2]),))
+    model = CreepModel(curve, [EFFECTS["creepage_offset"], EFFECTS["cleaning"]], n_segments=2)
+    law = fit_model(CreepModel(curve), series, "none").law_u
+    effects = {"creepage_offset": 1e-3, "cleaning_gain": 0.4, "cleaning_energy": 2e5}
+    effects["recontamination_time"] = 3.0
+    z = np.concatenate(
+        [law, law + 0.1, [p.to_unbounded(effects[p.name]) for p in model.effect_parameters]]
+    )
+    ours = model.jacobian(z, split)
+    theirs = approx_derivative(lambda x: model.predict(x, split), z, method="2-point")
+    assert ours.shape == theirs.shape == (len(split), len(z))
+    scale = np.max(np.abs(theirs), axis=0)
+    assert np.all(scale > 0)  # every parameter moves the prediction
+    assert np.max(np.abs(ours - theirs) / scale) < 1e-6
+    second = split.segment == 1
+    assert np.all(ours[second, : curve.dim] == 0.0)  # the first law leaves segment 1 alone
+
+
 def test_the_transition_around_a_change_of_surface_is_fitted_by_neither_law(series, curve) -> None:
     """Measurements within TRANSITION of a change are left out of the fit and the scores:
     garbage there (a slip controller overshooting as the water arrives) moves neither the

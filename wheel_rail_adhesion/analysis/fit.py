@@ -51,6 +51,11 @@ change-point test's window, :data:`~wheel_rail_adhesion.analysis.segments.STEP_W
 LIMIT_MARGIN = 1e-3
 """Share of a parameter's range next to a non-zero bound that counts as at the limit of
 what is physically plausible [-] (:func:`at_plausibility_limit`)."""
+FIT_FTOL = 1e-6
+"""The least squares stop when a step lowers the cost by less than this share of it [-]
+(scipy's ``ftol``). A parameter drifting towards a bound of its range (its unbounded
+coordinate to infinity) lowers the cost by ever less each step; a BIC moves by n ftol and
+a held-out RMSE by ftol/2 of itself, far inside the gates' margins."""
 BIC_MARGIN = 10.0
 """...and lower the BIC by at least this much ("very strong" evidence above 10, Kass &
 Raftery 1995)."""
@@ -240,10 +245,52 @@ class CreepModel:
         def residual(z: Array) -> Array:
             return (self.predict(z, series) - series.adhesion)[used]
 
+        def jacobian(z: Array) -> Array:
+            return self.jacobian(z, series)[used]
+
         results = [
-            least_squares(residual, z0, method="trf", x_scale=1.0, max_nfev=400) for z0 in starts
+            least_squares(
+                residual, z0, jac=jacobian, method="trf", x_scale=1.0, ftol=FIT_FTOL, max_nfev=400
+            )
+            for z0 in starts
         ]
         return min(results, key=lambda r: r.cost).x
+
+    def jacobian(self, z: Array, series: MeasuredSeries) -> Array:
+        """d mu / d z at every measurement of ``series``, (n, len(z)): forward differences
+        with the steps of scipy's '2-point' scheme. A law parameter moves only its own
+        segment's predictions and leaves the effects' series as they are, so the law
+        columns of a segment come from one batched evaluation of the curve (rows
+        (dim, 1, dim) against that segment's pairs); each effect parameter takes one
+        prediction of its own."""
+        step = _forward_steps(z)
+        law, eff = self.split(z)
+        shift, scale = effect_series(self.effects, eff, series)
+        creepage, speed = series.creepage + shift, series.vehicle_speed
+        jac = np.zeros((len(series), len(z)))
+        segment = series.segment
+        dim = self.curve.dim
+        for k in range(self.n_segments):
+            idx = np.flatnonzero(np.minimum(segment, self.n_segments - 1) == k)
+            h = step[k * dim : (k + 1) * dim]
+            rows = np.vstack([law[k], law[k] + np.diag(h)])[:, None, :]
+            mu = self.curve.adhesion(rows, creepage[idx], speed[idx], friction_scale=scale[idx])
+            jac[idx, k * dim : (k + 1) * dim] = ((mu[1:] - mu[0]) / h[:, None]).T
+        if self.effect_parameters:
+            base = self.predict(z, series)
+            for i in range(self.n_law, len(z)):
+                moved = z.copy()
+                moved[i] += step[i]
+                jac[:, i] = (self.predict(moved, series) - base) / step[i]
+        return jac
+
+
+def _forward_steps(z: Array) -> Array:
+    """Forward-difference steps of scipy's '2-point' scheme: sqrt(eps) max(1, |z|), signed
+    as z (+ at 0), rounded to what z + h represents (Nocedal & Wright 2006, sec. 8.1)."""
+    sign = np.where(z >= 0.0, 1.0, -1.0)
+    h = math.sqrt(np.finfo(float).eps) * sign * np.maximum(1.0, np.abs(z))
+    return (z + h) - z
 
 
 def effect_series(

@@ -48,6 +48,9 @@ MODEL_PRIOR_SPREAD = 0.3
 the online filter still follows changes of surface."""
 
 
+WORKERS = 2
+"""Worker processes of an analysis (this machine's cores; the main process mostly waits)."""
+
 REPORT_FILES = (
     "report.json",
     "report.md",
@@ -64,37 +67,40 @@ def run_analysis(
 ) -> Analysis:
     """Analyse recording ``bag`` and write the report files into ``out_dir`` (replacing
     only what this tool wrote there: :func:`~wheel_rail_adhesion.output_paths.claim_outputs`)."""
-    recording = open_recording(bag)
-    rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
-    claim_outputs(out_dir, REPORT_FILES, inputs=(bag, params))
-    law = config.friction_law
-    if law == "auto":
-        raise UsageError("analyze fits one law; choose one with --law (e.g. polach_exponential)")
-    samples = list(recording.samples())
-    truth = truth_beside(bag)
-    # the online filter's limit against truth, before and after: two full estimator runs,
-    # in worker processes beside the analysis (the 'before' run needs no analysis); spawned,
-    # not forked: a fork of a process with running threads (numba, BLAS) can deadlock
-    pool = (
-        ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) if truth else None
-    )
+    # worker processes score a round's candidates side by side and, with a truth.csv, run
+    # the online filter before and after (the 'before' run needs no analysis); started
+    # first, so that they load while the recording is read; spawned, not forked: a fork of
+    # a process with running threads (numba, BLAS) can deadlock
+    pool = ProcessPoolExecutor(WORKERS, mp_context=multiprocessing.get_context("spawn"))
     try:
-        before = None
-        if pool is not None and truth is not None:
-            before = pool.submit(limit_figures, samples, rig, config, truth)
-        analysis = analyze_samples(samples, rig, law=law, config=config)
+        for _ in range(WORKERS):  # a spawning pool starts a worker per task while none idles
+            pool.submit(int)
+        recording = open_recording(bag)
+        rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
+        claim_outputs(out_dir, REPORT_FILES, inputs=(bag, params))
+        law = config.friction_law
+        if law == "auto":
+            raise UsageError(
+                "analyze fits one law; choose one with --law (e.g. polach_exponential)"
+            )
+        samples = list(recording.samples())
+        truth = truth_beside(bag)
+        before = pool.submit(limit_figures, samples, rig, config, truth) if truth else None
+        analysis = analyze_samples(samples, rig, law=law, config=config, executor=pool)
         values = rig.to_params() | config.to_params()
         write_report(analysis, out_dir, params=values, truth=truth)
-        if pool is not None and before is not None and truth is not None:
+        after = None
+        if before is not None and truth is not None:
             model = EstimatorConfig.from_params(load_params_file(Path(out_dir) / "model.yaml"))
             after = pool.submit(limit_figures, samples, rig, model, truth)
+        write_plots(analysis, out_dir)
+        if before is not None and after is not None:
             report_path = Path(out_dir) / "report.json"
             report = json.loads(report_path.read_text())
             report["limit_before"], report["limit_after"] = before.result(), after.result()
             report_path.write_text(json.dumps(report, indent=2) + "\n")
     finally:
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
+        pool.shutdown(cancel_futures=True)
     return analysis
 
 
@@ -130,7 +136,8 @@ def _predictions(analysis: Analysis) -> tuple[MeasuredSeries, np.ndarray, np.nda
 def write_report(
     analysis: Analysis, out_dir: Path, *, params: dict[str, Any], truth: Truth | None = None
 ) -> None:
-    """Write report.json, residuals.csv, model.yaml, report.md and the plots."""
+    """Write report.json, residuals.csv, model.yaml and report.md (the plots:
+    :func:`write_plots`)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     series, before, after = _predictions(analysis)
@@ -176,7 +183,13 @@ def write_report(
     _write_residuals(out_dir / "residuals.csv", series, before, after)
     _write_model(out_dir / "model.yaml", params, analysis, effect_parameters)
     _write_markdown(out_dir / "report.md", report)
-    _plot(out_dir, analysis, series, before, after)
+
+
+def write_plots(analysis: Analysis, out_dir: Path) -> None:
+    """residuals.png (residuals against each candidate's driver, before and after) and
+    curves.png (the adhesion-creepage curves)."""
+    series, before, after = _predictions(analysis)
+    _plot(Path(out_dir), analysis, series, before, after)
 
 
 def all_parameters(analysis: Analysis, series: MeasuredSeries) -> dict[str, float]:

@@ -19,8 +19,10 @@ curve in time opens branches as a late channel does.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor, Future
 from dataclasses import replace
+from typing import TypeVar
 
 from wheel_rail_adhesion.analysis.delays import (
     DelaySearch,
@@ -52,6 +54,8 @@ DELAY_PARAMETERS = 2
 """Free delays of the sensor-delay candidate: wheel speed and brake torque (the vehicle
 speed's is pinned at 0: only relative lags are identifiable)."""
 
+T = TypeVar("T")
+
 
 def find_delays(
     remeasure: Remeasurement,
@@ -77,10 +81,13 @@ def analyze_samples(
     axle: str | None = None,
     candidates: Sequence[str] | None = None,
     series: MeasuredSeries | None = None,
+    executor: Executor | None = None,
 ) -> Analysis:
     """Fit the base model (split where the surface changed), then add effects by forward
     selection until none passes the gates. ``series``: measured pairs given directly (the
-    live analysis; no delays are then searched)."""
+    live analysis; no delays are then searched). ``executor``: where a round's candidates
+    are scored side by side (each score is a pure function of its inputs, so the outcome
+    is the one of a serial run); None scores them one after the other."""
     config = config or EstimatorConfig()
     axle = axle or rig.axles[0]
     names = list(EFFECTS) if candidates is None else list(candidates)
@@ -106,7 +113,7 @@ def analyze_samples(
     chosen: list[CandidateScore] = []
     rounds: list[dict[str, CandidateScore]] = []
     while True:
-        scores = _round(curve, samples, rig, config, current, chosen, names, remeasure)
+        scores = _round(curve, samples, rig, config, current, chosen, names, remeasure, executor)
         if not scores:
             break
         rounds.append(scores)
@@ -137,40 +144,87 @@ def _round(
     chosen: Sequence[CandidateScore],
     names: Sequence[str],
     remeasure: Remeasurement | None,
+    executor: Executor | None,
 ) -> dict[str, CandidateScore]:
-    """Every remaining candidate added to the current model, scored."""
+    """Every remaining candidate added to the current model, scored (the effects on
+    ``executor`` while the delays are searched here)."""
     assert current.series is not None and current.fit is not None
     series = current.series
     have = [s.effect for s in chosen]
     effects = [EFFECTS[n] for n in have if EFFECTS[n].changes_prediction]
     warm = current.fit.effect_parameters
     extra = DELAY_PARAMETERS if SensorDelay.name in have else 0
-    scores: dict[str, CandidateScore] = {}
-    for name in names:
-        if name in have:
-            continue
-        if name != SensorDelay.name:
-            score = score_candidate(
-                curve, series, [*effects, EFFECTS[name]], name, warm=warm, extra_parameters=extra
-            )
-            score.delays = current.delays
-            scores[name] = score
-            continue
-        assert remeasure is not None
-        delays = find_delays(remeasure, series, effects, warm).delays
-        if max(abs(d) for d in delays.values()) < MIN_DELAY:  # within the grid of zero:
-            if have:  # scored in the first round already, it cannot earn later
-                continue
-            remeasured = series  # the same pairs, scored with the delays' parameters
-        else:
-            remeasured = replace(
-                measure(samples, rig, config, axle=series.axle, delays=delays),
-                changes=series.changes,
-            )
-        score = score_candidate(
-            curve, remeasured, effects, name, warm=warm, extra_parameters=DELAY_PARAMETERS
+    remaining = [n for n in names if n not in have]
+    pending = {
+        name: _submit(
+            executor,
+            score_candidate,
+            curve,
+            series,
+            [*effects, EFFECTS[name]],
+            name,
+            warm=warm,
+            extra_parameters=extra,
         )
-        score.parameters, score.delays = dict(delays), dict(delays)
-        score.effects = (*have, name)
+        for name in remaining
+        if name != SensorDelay.name
+    }
+    delayed = None
+    if SensorDelay.name in remaining:
+        assert remeasure is not None
+        delayed = _delay_candidate(
+            curve, samples, rig, config, series, effects, have, warm, remeasure
+        )
+    scores: dict[str, CandidateScore] = {}
+    for name in remaining:
+        if name == SensorDelay.name:
+            if delayed is not None:
+                scores[name] = delayed
+            continue
+        score = pending[name].result()
+        score.delays = current.delays
         scores[name] = score
     return scores
+
+
+def _delay_candidate(
+    curve: CreepCurve,
+    samples: Sequence[Sample],
+    rig: RigParameters,
+    config: EstimatorConfig,
+    series: MeasuredSeries,
+    effects: Sequence[Effect],
+    have: Sequence[str],
+    warm: Mapping[str, float],
+    remeasure: Remeasurement,
+) -> CandidateScore | None:
+    """The sensor-delay candidate: the recording re-measured with the delays found (the
+    current effects taken off the pairs), the current effects refitted on it; None when
+    no delay is found after the first round (scored then already, it cannot earn later)."""
+    delays = find_delays(remeasure, series, effects, warm).delays
+    if max(abs(d) for d in delays.values()) < MIN_DELAY:  # within the grid of zero:
+        if have:
+            return None
+        remeasured = series  # the same pairs, scored with the delays' parameters
+    else:
+        remeasured = replace(
+            measure(samples, rig, config, axle=series.axle, delays=delays),
+            changes=series.changes,
+        )
+    score = score_candidate(
+        curve, remeasured, effects, SensorDelay.name, warm=warm, extra_parameters=DELAY_PARAMETERS
+    )
+    score.parameters, score.delays = dict(delays), dict(delays)
+    score.effects = (*have, SensorDelay.name)
+    return score
+
+
+def _submit(
+    executor: Executor | None, fn: Callable[..., T], *args: object, **kwargs: object
+) -> Future[T]:
+    """``fn(*args, **kwargs)`` on ``executor``, or here and now when there is none."""
+    if executor is not None:
+        return executor.submit(fn, *args, **kwargs)
+    done: Future[T] = Future()
+    done.set_result(fn(*args, **kwargs))
+    return done

@@ -89,6 +89,11 @@ def _command_of(argv: Sequence[str]) -> str | None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line ``argv`` (default: sys.argv[1:]); return the exit status."""
+    # one BLAS thread per process, set before numpy loads (a user's own setting wins): the
+    # matrices here are small (a filter's few states, a fit's Jacobian of <= 15 columns),
+    # where BLAS threads cost more than they give, and the commands that can use both cores
+    # run worker processes of their own (which inherit the setting)
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     from wheel_rail_adhesion.errors import AdhesionError
 
     argv = list(sys.argv[1:] if argv is None else argv)
