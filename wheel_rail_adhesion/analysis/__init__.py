@@ -3,6 +3,7 @@ and after (``wheel-rail-adhesion analyze``), and its live form on a rolling wind
 
 Modules:
     fit: the base model's residual, candidate effects, cross-validation and BIC.
+    gates: what an effect must pass to join the model.
     selection: forward selection of effects, stamping delays among them.
     delays: per-channel stamping delays from the recording alone.
     segments: changes of surface found on the residual.
@@ -17,6 +18,7 @@ May import: numpy, scipy, matplotlib; :mod:`~wheel_rail_adhesion.physics`,
 __all__ = [
     "delays",
     "fit",
+    "gates",
     "live",
     "report",
     "segments",

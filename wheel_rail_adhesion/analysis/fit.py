@@ -7,8 +7,8 @@ the model with them, and the error before and after.
 3. Each candidate effect (:mod:`wheel_rail_adhesion.physics.effects`) is fitted jointly with the
    law. Its worth is judged held-out: blocked cross-validation over time (contiguous
    folds, so neighbouring samples do not leak across the split; Roberts et al. 2017), and
-   by the Bayesian information criterion. An effect is chosen only when it lowers the
-   held-out error by a clear margin AND the BIC; otherwise the answer is ``none``.
+   by the Bayesian information criterion; the gates it must pass are
+   :mod:`wheel_rail_adhesion.analysis.gates`.
 4. Forward selection (:mod:`wheel_rail_adhesion.analysis.selection`) adds effects one
    at a time under those gates; a change of surface is no effect but a split of the
    series into segments, each with its own law (:attr:`MeasuredSeries.changes`).
@@ -34,8 +34,7 @@ from wheel_rail_adhesion.estimation.estimator import (
     EstimatorConfig,
 )
 from wheel_rail_adhesion.estimation.samples import Sample
-from wheel_rail_adhesion.physics.effects import EFFECTS, Drivers, Effect
-from wheel_rail_adhesion.physics.parameters import Parameter
+from wheel_rail_adhesion.physics.effects import Drivers, Effect
 
 Array = NDArray[np.float64]
 
@@ -43,22 +42,14 @@ MIN_CREEPAGE = 3e-4
 """Pairs with |s| below this carry no information on the friction law and are left out [-]."""
 CV_FOLDS = 5
 """Contiguous folds of the blocked cross-validation."""
-CV_MARGIN = 0.8
-"""A candidate must bring the held-out RMSE below this fraction of the base model's."""
 TRANSITION = 0.5
 """Half-width of the stretch around a change of surface left out of the fits [s] (the
 change-point test's window, :data:`~wheel_rail_adhesion.analysis.segments.STEP_WINDOW`)."""
-LIMIT_MARGIN = 1e-3
-"""Share of a parameter's range next to a non-zero bound that counts as at the limit of
-what is physically plausible [-] (:func:`at_plausibility_limit`)."""
 FIT_FTOL = 1e-6
 """The least squares stop when a step lowers the cost by less than this share of it [-]
 (scipy's ``ftol``). A parameter drifting towards a bound of its range (its unbounded
 coordinate to infinity) lowers the cost by ever less each step; a BIC moves by n ftol and
 a held-out RMSE by ftol/2 of itself, far inside the gates' margins."""
-BIC_MARGIN = 10.0
-"""...and lower the BIC by at least this much ("very strong" evidence above 10, Kass &
-Raftery 1995)."""
 
 
 @dataclass(frozen=True)
@@ -426,50 +417,3 @@ def score_candidate(
     params = {p.name: fit.effect_parameters[p.name] for p in own}
     names = tuple(e.name for e in model.effects)
     return CandidateScore(name, cv, fit.rmse, fit.bic, params, fit, series, names)
-
-
-def earns(candidate: CandidateScore, current: CandidateScore) -> bool:
-    """The gates: held-out RMSE below CV_MARGIN of the current model's AND BIC lower by
-    BIC_MARGIN, with no fitted parameter of the new effect at a limit of its physical
-    range (:func:`at_plausibility_limit`)."""
-    return (
-        candidate.cv_rmse < CV_MARGIN * current.cv_rmse
-        and candidate.bic < current.bic - BIC_MARGIN
-        and not at_plausibility_limit(candidate)
-    )
-
-
-def at_plausibility_limit(candidate: CandidateScore) -> bool:
-    """Whether a fitted parameter of the candidate's effect lies within LIMIT_MARGIN of a
-    non-zero bound of its range. A zero bound is a natural value (no loss, no onset, an
-    immediate response); the others bound what is physically plausible, and an effect that
-    needs a value there does not explain the residual but absorbs a misfit no candidate
-    models (e.g. a friction trend with the speed under slip control, where the sliding
-    velocity s V that the law already depends on moves with V alone). Ranges spanning two
-    decades or more are measured on a log scale."""
-    effect = EFFECTS.get(candidate.effect)
-    if effect is None or not effect.changes_prediction:
-        return False
-    for p in effect.parameters:
-        position = _position_in_range(p, candidate.parameters[p.name])
-        if (p.lower != 0.0 and position < LIMIT_MARGIN) or (
-            p.upper != 0.0 and position > 1.0 - LIMIT_MARGIN
-        ):
-            return True
-    return False
-
-
-def _position_in_range(p: Parameter, value: float) -> float:
-    """Where ``value`` lies in [lower, upper], 0 to 1 (log scale over two decades or more)."""
-    if p.lower > 0.0 and p.upper / p.lower >= 100.0:
-        return math.log(value / p.lower) / math.log(p.upper / p.lower)
-    return (value - p.lower) / (p.upper - p.lower)
-
-
-def choose_effect(base: CandidateScore, scores: Mapping[str, CandidateScore]) -> str:
-    """The candidate with the lowest held-out error among those that earn their
-    parameters (:func:`earns`), else 'none'."""
-    earning = [s for s in scores.values() if earns(s, base)]
-    if not earning:
-        return "none"
-    return min(earning, key=lambda s: s.cv_rmse).effect

@@ -3,7 +3,7 @@
 The base model (the law, one per surface segment) is fitted first; then every candidate
 effect of :data:`~wheel_rail_adhesion.physics.effects.EFFECTS` is added to it and scored
 (:func:`~wheel_rail_adhesion.analysis.fit.score_candidate`). The one with the lowest
-held-out error among those that pass the gates (:func:`~wheel_rail_adhesion.analysis.fit.
+held-out error among those that pass the gates (:func:`~wheel_rail_adhesion.analysis.gates.
 earns`: held-out RMSE below CV_MARGIN of the current model's AND BIC lower by BIC_MARGIN)
 joins the model, and the remaining candidates are tried again on top of it, until none
 passes (forward stepwise selection; Hastie, Tibshirani & Friedman 2009, sec. 3.3.2).
@@ -35,11 +35,11 @@ from wheel_rail_adhesion.analysis.fit import (
     Analysis,
     CandidateScore,
     MeasuredSeries,
-    earns,
     effect_series,
     measure,
     score_candidate,
 )
+from wheel_rail_adhesion.analysis.gates import earns
 from wheel_rail_adhesion.analysis.segments import find_surface_changes
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
 from wheel_rail_adhesion.errors import ConfigurationError
