@@ -16,6 +16,7 @@ and the vehicle speed's is pinned at 0.
 from __future__ import annotations
 
 import csv
+import importlib
 import json
 import multiprocessing
 from collections.abc import Sequence
@@ -73,8 +74,10 @@ def run_analysis(
     # a process with running threads (numba, BLAS) can deadlock
     pool = ProcessPoolExecutor(WORKERS, mp_context=multiprocessing.get_context("spawn"))
     try:
-        for _ in range(WORKERS):  # a spawning pool starts a worker per task while none idles
-            pool.submit(int)
+        # a spawning pool starts a worker per task while none idles: one task each, that
+        # loads this module (and the fits) while the recording is read
+        for _ in range(WORKERS):
+            pool.submit(importlib.import_module, __name__)
         recording = open_recording(bag)
         rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
         claim_outputs(out_dir, REPORT_FILES, inputs=(bag, params))
