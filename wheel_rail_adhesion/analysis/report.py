@@ -68,24 +68,23 @@ def run_analysis(
 ) -> Analysis:
     """Analyse recording ``bag`` and write the report files into ``out_dir`` (replacing
     only what this tool wrote there: :func:`~wheel_rail_adhesion.output_paths.claim_outputs`)."""
+    recording = open_recording(bag)
+    rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
+    claim_outputs(out_dir, REPORT_FILES, inputs=(bag, params))
+    law = config.friction_law
+    if law == "auto":
+        raise UsageError("analyze fits one law; choose one with --law (e.g. polach_exponential)")
     # worker processes score a round's candidates side by side and, with a truth.csv, run
-    # the online filter before and after (the 'before' run needs no analysis); started
-    # first, so that they load while the recording is read; spawned, not forked: a fork of
-    # a process with running threads (numba, BLAS) can deadlock
+    # the online filter before and after (the 'before' run needs no analysis); once the
+    # inputs are known good, and before the recording is measured, so that they load
+    # meanwhile; spawned, not forked: a fork of a process with running threads (numba,
+    # BLAS) can deadlock
     pool = ProcessPoolExecutor(WORKERS, mp_context=multiprocessing.get_context("spawn"))
     try:
         # a spawning pool starts a worker per task while none idles: one task each, that
-        # loads this module (and the fits) while the recording is read
+        # loads this module (and the fits)
         for _ in range(WORKERS):
             pool.submit(importlib.import_module, __name__)
-        recording = open_recording(bag)
-        rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
-        claim_outputs(out_dir, REPORT_FILES, inputs=(bag, params))
-        law = config.friction_law
-        if law == "auto":
-            raise UsageError(
-                "analyze fits one law; choose one with --law (e.g. polach_exponential)"
-            )
         samples = list(recording.samples())
         truth = truth_beside(bag)
         before = pool.submit(limit_figures, samples, rig, config, truth) if truth else None
