@@ -212,11 +212,15 @@ class CreepModel:
         }
         return law, eff
 
+    def segment_of(self, series: MeasuredSeries) -> NDArray[np.intp]:
+        """The law row (surface segment) of each measurement of ``series``."""
+        return np.minimum(series.segment, self.n_segments - 1)
+
     def predict(self, z: Array, series: MeasuredSeries) -> Array:
         """Predicted mu [-] at every measurement of ``series`` for parameters ``z``."""
         law, eff = self.split(z)
         shift, scale = effect_series(self.effects, eff, series)
-        rows = law[0] if self.n_segments == 1 else law[np.minimum(series.segment, len(law) - 1)]
+        rows = law[0] if self.n_segments == 1 else law[self.segment_of(series)]
         return self.curve.adhesion(
             rows, series.creepage + shift, series.vehicle_speed, friction_scale=scale
         )
@@ -253,22 +257,23 @@ class CreepModel:
         segment's predictions and leaves the effects' series as they are, so the law
         columns of a segment come from one batched evaluation of the curve (rows
         (dim, 1, dim) against that segment's pairs); each effect parameter takes one
-        prediction of its own."""
+        prediction of its own (against the unmoved prediction, the batch's first row)."""
         step = _forward_steps(z)
         law, eff = self.split(z)
         shift, scale = effect_series(self.effects, eff, series)
         creepage, speed = series.creepage + shift, series.vehicle_speed
         jac = np.zeros((len(series), len(z)))
-        segment = series.segment
+        base = np.empty(len(series))
+        segment = self.segment_of(series)
         dim = self.curve.dim
         for k in range(self.n_segments):
-            idx = np.flatnonzero(np.minimum(segment, self.n_segments - 1) == k)
+            idx = np.flatnonzero(segment == k)
             h = step[k * dim : (k + 1) * dim]
             rows = np.vstack([law[k], law[k] + np.diag(h)])[:, None, :]
             mu = self.curve.adhesion(rows, creepage[idx], speed[idx], friction_scale=scale[idx])
             jac[idx, k * dim : (k + 1) * dim] = ((mu[1:] - mu[0]) / h[:, None]).T
+            base[idx] = mu[0]
         if self.effect_parameters:
-            base = self.predict(z, series)
             for i in range(self.n_law, len(z)):
                 moved = z.copy()
                 moved[i] += step[i]
