@@ -139,11 +139,9 @@ class EffectCorrection:
     shift: Array
     scale: Array
 
-    def apply(self, t: Array, s: Array, mu: Array) -> tuple[Array, Array]:
-        """(s + shift, mu / scale) at times ``t`` (the correction interpolated there)."""
-        shift = np.interp(t, self.t, self.shift)
-        scale = np.interp(t, self.t, self.scale)
-        return s + shift, mu / scale
+    def at(self, t: Array) -> tuple[Array, Array]:
+        """(shift, scale) interpolated at times ``t`` [s]."""
+        return np.interp(t, self.t, self.shift), np.interp(t, self.t, self.scale)
 
 
 def _scores(
@@ -158,14 +156,16 @@ def _scores(
     g, ws = remeasure.grid, remeasure.wheelset
     torques = np.interp(t[None, :] + torque[:, None], g, remeasure.torque)
     speed = np.interp(t, g, remeasure.speed)
+    taken_off = correction.at(t) if correction is not None else None  # the same at every delay
     out = np.empty((wheel.size, torque.size))
     for i, dw in enumerate(wheel):
         omega = np.interp(t + dw, g, remeasure.omega)
         inertial = ws.wheel_inertia * np.interp(t + dw, g, remeasure.acceleration)
         s = np.asarray(creepage(speed, omega, ws.wheel_radius), dtype=float)
         mu = (torques + inertial) / ws.torque_per_adhesion
-        if correction is not None:
-            s, mu = correction.apply(t, s, mu)
+        if taken_off is not None:
+            shift, scale = taken_off
+            s, mu = s + shift, mu / scale
         out[i] = roughness(s, mu)
     return out
 
