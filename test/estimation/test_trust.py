@@ -11,16 +11,16 @@ from scipy.stats import chi2
 
 from wheel_rail_adhesion.bag.diagnostics import diagnostics_message
 from wheel_rail_adhesion.bag.messages import estimate_message, estimates_from_message
+from wheel_rail_adhesion.estimation.consistency import InnovationConsistency
+from wheel_rail_adhesion.estimation.extrapolation import UNLOCATED_SPREAD
 from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
+    DEMONSTRATION_RUN,
     EFFECT_LIFT_SPREAD,
-    NIS_WINDOW,
     RECOVERY_MIN,
-    UNLOCATED_SPREAD,
     DemonstratedAdhesion,
-    InnovationConsistency,
     LimitGuard,
     trusted_limit,
 )
@@ -209,29 +209,60 @@ def test_a_bracketed_peak_follows_the_friction_scale_of_the_effects() -> None:
     assert unscaled.demonstrated.peak_unlocated
 
 
-def test_consistent_innovations_pass_the_nis_test() -> None:
-    rng = np.random.default_rng(5)
-    c = InnovationConsistency(GATE)
-    fired = 0
-    for y in rng.normal(0.0, 1.0, 20 * NIS_WINDOW):
-        c.add(float(y * y))
-        fired += c.mismatch
-    assert fired / (20 * NIS_WINDOW) < 0.02  # the test's 1 % false alarms, per window
-    assert c.sigma_factor == 1.0 or c.mismatch
+def _bracketed_and_held() -> LimitGuard:
+    """:func:`_curve` swept up past its peak to s = 0.3 by t = 4 s, then held there 1 s."""
+    g = LimitGuard(GATE)
+    for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
+        g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
+    for i in range(50):
+        g.observe(measurement(4.0 + 0.02 * i, 0.3, _curve(0.3)), 1.0, False)
+    assert g.demonstrated.bracketed
+    return g
 
 
-def test_sigma_grows_on_misfit_and_comes_back() -> None:
-    rng = np.random.default_rng(6)
-    c = InnovationConsistency(GATE)
-    for y in rng.normal(0.0, 2.0, NIS_WINDOW):  # innovations twice the predicted std
-        c.add(float(y * y))
-    assert c.mismatch
-    assert c.sigma_factor == pytest.approx(2.0, rel=0.25)
-    for y in rng.normal(0.0, 1.0, NIS_WINDOW):
-        c.add(float(y * y))
-    assert not c.mismatch and c.sigma_factor == 1.0
-    c.add(math.inf)  # a non-finite NIS counts as a gated one
-    assert c.mean_nis <= 1.0 + GATE / NIS_WINDOW
+@pytest.mark.parametrize(("factor", "s"), [(1.0, 0.3), (1.3, 0.3), (0.6, 0.3), (1.3, 0.2)])
+def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branch(
+    factor: float, s: float
+) -> None:
+    """A change flagged at s = 0.3, past a bracketed peak of 0.3, on a falling branch that
+    then transmits ``factor`` times what it did: as much (a false flag: the peak stays),
+    30 % more (the peak rises by as much, sigma carries the rise) or 40 % less (the
+    surface is forgotten, the model speaks). A rise while the creepage came down to
+    ``s`` = 0.2 cannot tell: forgotten too. Until the verdict, sigma carries the move."""
+    g = _bracketed_and_held()
+    lim = LimitEstimate(0.28, 0.005, 0.01, 0.001)
+    before = g.publish(lim).limit
+    for i in range(DEMONSTRATION_RUN):
+        g.observe(measurement(5.0 + 0.02 * i, s, factor * _curve(0.3)), 1.0, i == 0)
+        if i < DEMONSTRATION_RUN - 1:  # not yet judged
+            pending = g.publish(lim).limit
+            assert g.demonstrated.bracketed
+            assert pending.adhesion_limit == before.adhesion_limit
+            move = abs(factor - 1.0) * pending.adhesion_limit
+            assert pending.adhesion_limit_std >= max(move, before.adhesion_limit_std)
+    after = g.publish(lim).limit
+    if factor == 1.0:
+        assert g.demonstrated.bracketed
+        assert after.adhesion_limit == before.adhesion_limit
+        assert after.adhesion_limit_std == pytest.approx(before.adhesion_limit_std, rel=0.1)
+    elif factor > 1.0 and s == 0.3:
+        assert g.demonstrated.bracketed
+        assert after.adhesion_limit == pytest.approx(factor * before.adhesion_limit, rel=0.02)
+        assert after.adhesion_limit_std >= (factor - 1.0) * before.adhesion_limit
+    else:
+        assert not g.demonstrated.bracketed
+        assert g.demonstrated.value < 0.3
+        assert after.adhesion_limit == pytest.approx(lim.adhesion_limit)
+
+
+def test_a_change_flagged_before_any_bracket_forgets_at_once() -> None:
+    """At braking onset nothing brackets a peak: a flag forgets the surface at once."""
+    g = LimitGuard(GATE)
+    for i in range(20):
+        g.observe(measurement(0.02 * i, 0.002, 0.1), 1.0, False)
+    assert g.demonstrated.value > 0.09 and not g.demonstrated.bracketed
+    g.observe(measurement(0.5, 0.002, 0.1), 50.0, True)
+    assert g.demonstrated.value == 0.0
 
 
 def test_limit_never_below_the_demonstrated_adhesion() -> None:

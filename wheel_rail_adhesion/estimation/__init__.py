@@ -13,7 +13,10 @@ Modules:
     law_bank: a bank of law filters with model probabilities (``friction_law: auto``).
     limit_propagation: the limit's mean and spread by the unscented transform.
     trust: what the published limit may claim, checked against the data.
+    consistency: the windowed NIS test of a law filter's innovations (for trust).
+    extrapolation: sigma for what the model extrapolates beyond the data (for trust).
     falling_branch: a bracketed peak's falling branch as the rails showed it (for trust).
+    flagged_change: whether a change flagged beyond a bracketed peak was one (for trust).
     settings: the estimator's settings (``EstimatorConfig``) and their params keys.
     estimator: the estimator that runs all of it per axle.
     outputs: what it says per axle (``AdhesionEstimate``, ``AxleStatus``).
@@ -25,9 +28,12 @@ May import: numpy, scipy, filterpy, numba; :mod:`~wheel_rail_adhesion.physics`,
 
 __all__ = [
     "alignment",
+    "consistency",
     "creep_curve",
     "estimator",
+    "extrapolation",
     "falling_branch",
+    "flagged_change",
     "law_bank",
     "law_filter",
     "limit_propagation",

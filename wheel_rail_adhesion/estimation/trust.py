@@ -4,10 +4,11 @@ The law filters give a limit and its sigma from the parameter covariance; that s
 honest only as long as the creep curve family fits the rig. Three checks keep the
 published limit consistent with what the measurements themselves show:
 
-- Extrapolation (:func:`widen_for_extrapolation`): the part of the limit above the adhesion
-  the rails have demonstrated, and the share of the way to s_opt the creepage has not yet
-  travelled, are model extrapolation; sigma carries them. The creepage counts as reached
-  where it surely was (|s| - 2 sigma_s, three in a row), not where its noise scattered it.
+- Extrapolation (:mod:`~wheel_rail_adhesion.estimation.extrapolation`): the part of the
+  limit above the adhesion the rails have demonstrated, and the share of the way to s_opt
+  the creepage has not yet travelled, are model extrapolation; sigma carries them. The
+  creepage counts as reached where it surely was (|s| - 2 sigma_s, three in a row), not
+  where its noise scattered it.
 - Demonstrated adhesion (:class:`DemonstratedAdhesion`): the rails have transmitted
   |mu| - 2 sigma_mu since the last change of surface, so the peak is at least that — the
   data prove the bound. The published limit is never below it. Once the creepage has gone
@@ -25,23 +26,27 @@ published limit consistent with what the measurements themselves show:
   it was confirms the surface as it was then: the ageing spread restarts from the age it
   had at that earlier time, so a stretch of creepage seen only once still counts. When the
   falling branch rises above the bracketed peak itself, the bound follows it, but the new
-  surface's peak lies at a creepage not seen since: sigma carries :data:`UNLOCATED_SPREAD`
-  until the creepage comes back below the new bound's. Otherwise a
+  surface's peak lies at a creepage not seen since: sigma carries the unlocated spread
+  (:data:`~wheel_rail_adhesion.estimation.extrapolation.UNLOCATED_SPREAD`) until the
+  creepage comes back below the new bound's. Otherwise a
   model limit whose 2-sigma band does not reach the bound is refuted, and the refuted gap
   goes into sigma (the peak may lie higher still). The bound holds
   at the speed it was shown at (the friction depends on the sliding speed, wet friction on
   the speed itself): it restarts when the speed leaves a band of +-:data:`SPEED_BAND`, and
   when the rails, back at the creepage where they showed it, no longer transmit it (a
   gradual change no change detector flags: heating, a returning water film).
-- Innovation consistency (:class:`InnovationConsistency`): a consistent filter's normalised
-  innovations squared average to 1 (chi-square with N degrees of freedom over a window of
-  N; Bar-Shalom, Li & Kirubarajan 2001, *Estimation with Applications to Tracking and
-  Navigation*, section 5.4.2, the time-average NIS test). A window mean above the test's
-  upper bound says the model does not fit; sigma is scaled by the root of the mean NIS —
-  the innovations' variance against the filter's prediction of it — and comes back when
-  the window fits again.
+- Innovation consistency (:mod:`~wheel_rail_adhesion.estimation.consistency`): a window
+  of normalised innovations squared above the time-average NIS test's bound says the model
+  does not fit; sigma is scaled by the root of the mean NIS, and comes back when the window
+  fits again.
 
 Either finding sets the estimate's status ``model_mismatch``.
+
+A flagged change of surface forgets what the old one showed, except beyond a bracketed
+peak, where the falling branch tells (:mod:`~wheel_rail_adhesion.estimation.flagged_change`):
+as high as before, the flag was false and the peak stays; risen, the peak rises by as much
+and sigma carries the rise (as a recovery, above); fallen, the surface is forgotten;
+until then, sigma carries the move the readings since the flag show.
 
 With effects in the model (``analyze``'s params file) the checks run on the base curve
 the law filters fit: |mu| over the effects' friction scale then, the limit times the scale
@@ -55,25 +60,14 @@ import math
 from collections import deque
 from dataclasses import dataclass, replace
 
-from scipy.stats import chi2
-
+from wheel_rail_adhesion.estimation.consistency import InnovationConsistency
+from wheel_rail_adhesion.estimation.extrapolation import widen_for_extrapolation
 from wheel_rail_adhesion.estimation.falling_branch import FallingBranch
+from wheel_rail_adhesion.estimation.flagged_change import FlaggedChange, Verdict
 from wheel_rail_adhesion.estimation.law_filter import CHANGE_MIN_CREEPAGE
 from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 
-EXTRAPOLATION_SPREAD = 0.5
-"""Std of the limit per unit of its extrapolation above the adhesion actually measured
-[-]: with 0.5 the 2-sigma band always reaches down to the demonstrated adhesion."""
-UNLOCATED_SPREAD = 0.3
-"""Relative std of the limit while the data do not locate the peak [-]
-(:attr:`DemonstratedAdhesion.peak_unlocated`: the falling branch rose past a bracketed
-peak): the new peak lies at a creepage below every one seen since, where only the model
-speaks, and a falling branch hardly tells how high it rises (cleaning during a sweep at
-s = 0.2: the model's limit 33 % low)."""
-CREEPAGE_REACH_SPREAD = 0.15
-"""Relative std of the limit while the creepage has not reached s_opt at all [-]; it
-shrinks linearly to 0 as the largest creepage seen approaches s_opt."""
 REFUTED_SPREAD = 0.5
 """Std of the published limit per unit of the gap by which the data refuted the model's
 limit [-]: the model missed by the gap, the data bound it from below only."""
@@ -118,37 +112,12 @@ EFFECT_LIFT_SPREAD = 1.0
 scale since the data last showed the curve [-]: that change is the effect model's word
 alone (as a rise of the falling branch is the data's word alone, and sigma carries it
 whole; :meth:`DemonstratedAdhesion._track_recovery`)."""
-NIS_WINDOW = 50
-"""Measurements in the window of the NIS test [-] (1 s at the default 50 Hz)."""
-NIS_TEST_PROBABILITY = 0.99
-"""Probability of the NIS test's upper bound chi2(N)/N [-]."""
 
 
 def sure_creepage(m: AdhesionMeasurement) -> float:
     """|s| - 2 sigma_s [-]: the creepage the measurement surely reached, not where the
     creepage's noise scattered it."""
     return abs(m.creepage) - DEMONSTRATION_SIGMAS * math.sqrt(max(m.creepage_var, 0.0))
-
-
-def widen_for_extrapolation(
-    lim: LimitEstimate, demonstrated: float, peak_creepage_seen: float, unlocated: bool = False
-) -> LimitEstimate:
-    """Widen sigma by what the model extrapolates: the part of the limit above the
-    adhesion ``demonstrated`` [-] since the last surface change, and the share of the way
-    to s_opt the creepage (largest |s| seen, ``peak_creepage_seen`` [-]) has not yet
-    travelled. The data bound the peak from below; beyond, only the model speaks, and with
-    few points on the lower branch the filter's covariance alone claims more than the data
-    hold. ``unlocated``: the data do not locate the peak (:data:`UNLOCATED_SPREAD`)."""
-    gap = max(abs(lim.adhesion_limit) - demonstrated, 0.0)
-    s_opt = max(abs(lim.optimal_creepage), 1e-9)
-    reach = min(max(1.0 - peak_creepage_seen / s_opt, 0.0), 1.0)
-    std = math.sqrt(
-        lim.adhesion_limit_std**2
-        + (EXTRAPOLATION_SPREAD * gap) ** 2
-        + (CREEPAGE_REACH_SPREAD * reach * lim.adhesion_limit) ** 2
-        + (UNLOCATED_SPREAD * lim.adhesion_limit if unlocated else 0.0) ** 2
-    )
-    return LimitEstimate(lim.adhesion_limit, std, lim.optimal_creepage, lim.optimal_creepage_std)
 
 
 class DemonstratedAdhesion:
@@ -171,7 +140,7 @@ class DemonstratedAdhesion:
         self.shown_at = math.nan  # when the rails last showed the bound [s]
         self.stamp = math.nan  # the newest measurement's [s]
         self._lowest_creepage = math.inf  # smallest |s| since the reset [-]
-        self._forget_recovery()
+        self.restart_tracking()
         self._recent: deque[tuple[float, float]] = deque(maxlen=DEMONSTRATION_RUN)
 
     @property
@@ -182,12 +151,34 @@ class DemonstratedAdhesion:
         higher than the bound by an amount the data do not tell."""
         return self._risen_beyond
 
-    def _forget_recovery(self) -> None:
+    @property
+    def bound_creepage(self) -> float:
+        """|s| where the bound was shown [-] (NaN before any)."""
+        return self._creepage
+
+    def beyond_bound(self, s: float) -> bool:
+        """Whether creepage ``s`` [-] lies beyond the bound's creepage (out of its revisit
+        band)."""
+        return s > self._creepage * REVISIT_BAND
+
+    def restart_tracking(self) -> None:
+        """Forget the falling branch's rise and decline seen so far (a reset, a new bound,
+        a flagged change that may have moved the whole branch)."""
         self.recovery = 1.0  # factor the surface has risen by while bracketed [-]
         self.decline = 1.0  # factor the surface has fallen by while bracketed [-]
         self._floor = math.inf  # lowest |mu| + 2 sigma beyond the bound's creepage [-]
         self._floor_creepage = math.inf  # at which |s| [-]
         self._falling = FallingBranch()
+
+    def rise(self, factor: float, s: float) -> None:
+        """The surface rose by ``factor`` [-], as the falling branch across a flagged
+        change showed at creepage ``s`` [-]
+        (:mod:`~wheel_rail_adhesion.estimation.flagged_change`): a bracketed peak rises by
+        as much; the new surface has been seen from ``s`` on only, so a bound it shows
+        beyond the old peak is bracketed only once the creepage came up to it from below."""
+        self._lowest_creepage = s
+        if self.bracketed:
+            self.recovery = max(self.recovery, factor)
 
     def _track_decline(self, s: float, stamp: float) -> None:
         """While bracketed: whether the falling branch is as high as it was
@@ -253,63 +244,19 @@ class DemonstratedAdhesion:
         ):
             self.bracketed = True
         self._recent.append((abs(m.adhesion) - DEMONSTRATION_SIGMAS * sigma, sigma))
-        if self.bracketed and s > self._creepage * REVISIT_BAND:
+        if self.bracketed and self.beyond_bound(s):
             self._track_recovery(s, abs(m.adhesion), sigma)
             self._track_decline(s, m.stamp)
         if len(self._recent) == DEMONSTRATION_RUN:
             shown, shown_sigma = min(self._recent)
             if shown > self.value:
-                beyond = s > self._creepage * REVISIT_BAND
-                self._risen_beyond = self._risen_beyond or (self.bracketed and beyond)
+                beyond = self.bracketed and self.beyond_bound(s)
+                self._risen_beyond = self._risen_beyond or beyond
                 self.value, self.sigma, self._creepage = shown, shown_sigma, s
                 self.bracketed = False
                 self.shown_at = m.stamp
-                self._forget_recovery()
+                self.restart_tracking()
         self.stamp = m.stamp
-
-
-class InnovationConsistency:
-    """Windowed NIS test of one filter's innovations (module docstring).
-
-    ``gate``: NIS at which one innovation is clipped before it enters the mean (the
-    filter's outlier gate), so that one spike does not decide the window.
-    """
-
-    def __init__(self, gate: float, window: int = NIS_WINDOW) -> None:
-        self.gate = gate
-        self.window = window
-        self.bound = float(chi2.ppf(NIS_TEST_PROBABILITY, df=window)) / window
-        self.reset()
-
-    def reset(self) -> None:
-        """Forget the window."""
-        self._nis: deque[float] = deque(maxlen=self.window)
-        self._sum = 0.0
-
-    def add(self, nis: float) -> None:
-        """Take one normalised innovation squared [-]."""
-        value = min(nis, self.gate) if math.isfinite(nis) else self.gate
-        if len(self._nis) == self.window:
-            self._sum -= self._nis[0]
-        self._nis.append(value)
-        self._sum += value
-
-    @property
-    def mean_nis(self) -> float:
-        """Mean NIS of the window [-] (1 when the window is not yet full)."""
-        if len(self._nis) < self.window:
-            return 1.0
-        return max(self._sum / self.window, 0.0)
-
-    @property
-    def mismatch(self) -> bool:
-        """The window's mean NIS lies above the test's upper bound."""
-        return self.mean_nis > self.bound
-
-    @property
-    def sigma_factor(self) -> float:
-        """Factor on the limit's sigma [-]: sqrt(mean NIS) while the test fails, else 1."""
-        return math.sqrt(self.mean_nis) if self.mismatch else 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -371,11 +318,13 @@ class LimitGuard:
         self.consistency = InnovationConsistency(gate)
         self.peak_creepage_seen = 0.0
         self._recent_creepage: deque[float] = deque(maxlen=DEMONSTRATION_RUN)
+        self._flagged = FlaggedChange(DEMONSTRATION_RUN)
         self._shown_scale = 1.0  # the effects' friction scale when the data last showed it
 
     def reset(self) -> None:
         """Forget everything (a time jump)."""
         self.forget_surface()
+        self._flagged.reset()
         self.consistency.reset()
 
     def forget_surface(self) -> None:
@@ -383,6 +332,7 @@ class LimitGuard:
         self.demonstrated.reset()
         self.peak_creepage_seen = 0.0
         self._recent_creepage.clear()
+        self._flagged.close()
 
     def observe(
         self,
@@ -397,14 +347,41 @@ class LimitGuard:
         effects). The data are kept on the base curve, |mu| / scale, so that what the
         rails showed under one scale bounds the peak under another by the scales' ratio
         (Polach's curve scales with f at the peak and beyond alike)."""
+        base = _on_base_curve(m, friction_scale)
         if surface_change:
-            self.forget_surface()
+            self._on_flag(m)
         self._see_creepage(m)
         shown_at = self.demonstrated.shown_at
-        self.demonstrated.add(_on_base_curve(m, friction_scale))
+        self.demonstrated.add(base)
+        verdict = self._flagged.add(m.stamp, abs(m.creepage), abs(base.adhesion))
+        if verdict is not None:
+            self._judge(*verdict, abs(m.creepage))
         if self.demonstrated.shown_at != shown_at:  # NaN, never equal: also after a reset
             self._shown_scale = friction_scale  # the data showed the curve under this scale
         self.consistency.add(nis)
+
+    def _on_flag(self, m: AdhesionMeasurement) -> None:
+        """A change of surface flagged at ``m``: forgotten at once, unless the wheel slides
+        beyond a bracketed peak and the falling branch can tell (module docstring); then the
+        bracket stands, its trackers restarted, until :meth:`_judge`."""
+        d = self.demonstrated
+        falling_from = d.bound_creepage * REVISIT_BAND
+        if (
+            d.bracketed
+            and d.beyond_bound(abs(m.creepage))
+            and self._flagged.open(m.stamp, falling_from)
+        ):
+            d.restart_tracking()
+        else:
+            self.forget_surface()
+
+    def _judge(self, verdict: Verdict, ratio: float, s: float) -> None:
+        """What the falling branch said of the flagged change, with the ratio [-] of its
+        adhesion after the flag to before, at creepage ``s`` [-]."""
+        if verdict in (Verdict.FELL, Verdict.UNKNOWN):
+            self.forget_surface()
+        elif verdict is Verdict.ROSE:
+            self.demonstrated.rise(ratio, s)
 
     def _see_creepage(self, m: AdhesionMeasurement) -> None:
         """The largest creepage surely reached: |s| - 2 sigma_s, the smallest of the last
@@ -418,13 +395,16 @@ class LimitGuard:
     def publish(self, lim: LimitEstimate, friction_scale: float = 1.0) -> TrustedLimit:
         """The limit to publish from the model's ``lim`` (:func:`widen_for_extrapolation`,
         then :func:`trusted_limit`), checked on the base curve and scaled back by the
-        effects' ``friction_scale`` [-] now (:meth:`observe`)."""
+        effects' ``friction_scale`` [-] now (:meth:`observe`). While a flagged change is
+        judged, sigma carries the move of the falling branch across it."""
         d = self.demonstrated
         base = _scaled(lim, 1.0 / friction_scale)
         widened = widen_for_extrapolation(base, d.value, self.peak_creepage_seen, d.peak_unlocated)
         trusted = trusted_limit(widened, self.demonstrated, self.consistency)
         lift = friction_scale / self._shown_scale - 1.0  # the effects' word alone
-        spread = EFFECT_LIFT_SPREAD * lift * friction_scale * trusted.limit.adhesion_limit
+        pending = self._flagged.pending_move  # a flagged change not yet judged
+        relative = math.hypot(EFFECT_LIFT_SPREAD * lift, pending)
+        spread = relative * friction_scale * trusted.limit.adhesion_limit
         return TrustedLimit(_scaled(trusted.limit, friction_scale, spread), trusted.mismatch)
 
 

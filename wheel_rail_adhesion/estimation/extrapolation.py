@@ -1,0 +1,49 @@
+"""Sigma for what the model extrapolates beyond the data.
+
+The law filters' covariance speaks for the curve family; where the data stop short of the
+peak it claims more than they hold (with few points on the rising branch, the filter's
+covariance alone is an extrapolation's). :func:`widen_for_extrapolation` adds what the
+data do not show: the part of the limit above the adhesion the rails have demonstrated,
+the share of the way to s_opt the creepage has not travelled, and a peak the data do not
+locate (:mod:`~wheel_rail_adhesion.estimation.trust`).
+"""
+
+from __future__ import annotations
+
+import math
+
+from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
+
+EXTRAPOLATION_SPREAD = 0.5
+"""Std of the limit per unit of its extrapolation above the adhesion actually measured
+[-]: with 0.5 the 2-sigma band always reaches down to the demonstrated adhesion."""
+UNLOCATED_SPREAD = 0.3
+"""Relative std of the limit while the data do not locate the peak [-]
+(:attr:`~wheel_rail_adhesion.estimation.trust.DemonstratedAdhesion.peak_unlocated`: the
+falling branch rose past a bracketed peak): the new peak lies at a creepage below every
+one seen since, where only the model speaks, and a falling branch hardly tells how high it
+rises (cleaning during a sweep at s = 0.2: the model's limit 33 % low)."""
+CREEPAGE_REACH_SPREAD = 0.15
+"""Relative std of the limit while the creepage has not reached s_opt at all [-]; it
+shrinks linearly to 0 as the largest creepage seen approaches s_opt."""
+
+
+def widen_for_extrapolation(
+    lim: LimitEstimate, demonstrated: float, peak_creepage_seen: float, unlocated: bool = False
+) -> LimitEstimate:
+    """Widen sigma by what the model extrapolates: the part of the limit above the
+    adhesion ``demonstrated`` [-] since the last surface change, and the share of the way
+    to s_opt the creepage (largest |s| seen, ``peak_creepage_seen`` [-]) has not yet
+    travelled. The data bound the peak from below; beyond, only the model speaks, and with
+    few points on the lower branch the filter's covariance alone claims more than the data
+    hold. ``unlocated``: the data do not locate the peak (:data:`UNLOCATED_SPREAD`)."""
+    gap = max(abs(lim.adhesion_limit) - demonstrated, 0.0)
+    s_opt = max(abs(lim.optimal_creepage), 1e-9)
+    reach = min(max(1.0 - peak_creepage_seen / s_opt, 0.0), 1.0)
+    std = math.sqrt(
+        lim.adhesion_limit_std**2
+        + (EXTRAPOLATION_SPREAD * gap) ** 2
+        + (CREEPAGE_REACH_SPREAD * reach * lim.adhesion_limit) ** 2
+        + (UNLOCATED_SPREAD * lim.adhesion_limit if unlocated else 0.0) ** 2
+    )
+    return LimitEstimate(lim.adhesion_limit, std, lim.optimal_creepage, lim.optimal_creepage_std)
