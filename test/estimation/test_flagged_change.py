@@ -53,14 +53,16 @@ def test_the_verdict_is_the_move_of_the_falling_branch_across_the_flag(
         (S / (1.5 * CREEPAGE_BAND), 1.0 + 2.0 * CHANGE_RATIO, Verdict.UNKNOWN),  # the slope
         (S / (0.9 * CREEPAGE_BAND), 1.0 + 2.0 * CHANGE_RATIO, Verdict.ROSE),
         (S / (1.5 * CREEPAGE_BAND), 1.0 - 2.0 * CHANGE_RATIO, Verdict.FELL),
+        (S / (1.5 * CREEPAGE_BAND), 1.0, Verdict.UNKNOWN),  # may hide a fall
+        (1.5 * S, 1.0, Verdict.SAME),
     ],
 )
-def test_a_rise_on_a_creepage_that_came_down_cannot_tell_the_surface(
+def test_on_a_creepage_that_came_down_only_a_fall_tells_the_surface(
     creepage: float, factor: float, verdict: Verdict
 ) -> None:
-    """The falling branch rises as the creepage comes down: a rise across the flag then
-    says nothing of the surface; a rise on a creepage that went up, or a fall on one that
-    came down, does."""
+    """The falling branch rises as the creepage comes down: a rise across the flag, or an
+    adhesion as high as before, then says nothing of the surface; on a creepage that went
+    up every verdict stands, and a fall on one that came down does too."""
     check = FlaggedChange(READINGS)
     _before(check, 0.2)
     assert check.open(2.0, 0.0)

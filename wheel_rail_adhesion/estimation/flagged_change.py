@@ -15,10 +15,11 @@ trust.DEMONSTRATION_RUN` measurements after the flag with the median over
 :data:`BEFORE_WINDOW` before it (the detector flags a change some readings after it, so
 the readings just before the flag may already be on the new surface). Their ratio tells a
 surface that rose, fell, or stayed as it was (within :data:`CHANGE_RATIO`). The branch
-falls with the creepage, so a creepage that rose across the flag only hides a rise and
-exaggerates a fall, and either verdict stands; but a rise on a creepage that came down (a
-sweep on its way back, WSP cycling) may be the branch's own slope, and the falling branch
-cannot tell (:data:`CREEPAGE_BAND`).
+falls with the creepage, so on a creepage that rose across the flag its own slope can only
+hide a rise or feign a fall: every verdict errs to the cautious side. On a creepage that
+came down (a sweep on its way back, WSP cycling) the slope lifts |mu|: a rise may be the
+slope's, and an adhesion as high as before may hide a fall, so only a fall counts and the
+rest is unknown (:data:`CREEPAGE_BAND`).
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ rise costs sharpness (sigma carries the rise whole), a false fall forgets the pe
 flag does where no peak is bracketed."""
 CREEPAGE_BAND = 1.1
 """Factor by which the median creepage after the flag may lie below the one before it for a
-rise of the adhesion to speak of the surface [-]."""
+rise, or no change, of the adhesion to speak of the surface [-]."""
 BEFORE_WINDOW = (1.0, 0.5)
 """Start and end of the reference stretch before the flag [s before it]: the matrix's true
 changes were flagged 0.1 s after they began, so the last 0.5 s are left out."""
@@ -49,7 +50,7 @@ class Verdict(Enum):
     SAME = "same"  # the flag was false: the surface is as it was
     ROSE = "rose"  # the surface improved (wet -> dry, cleaned)
     FELL = "fell"  # the surface declined (dry -> wet, contaminated)
-    UNKNOWN = "unknown"  # a rise on a creepage that came down: the branch cannot tell
+    UNKNOWN = "unknown"  # no fall on a creepage that came down: the branch cannot tell
 
 
 class FlaggedChange:
@@ -115,8 +116,10 @@ class FlaggedChange:
         ratio = mu / self._before if self._before > 0.0 else 1.0
         moved = median(s for s, _ in self._after) / max(self._before_creepage, 1e-12)
         self.close()
-        if ratio > 1.0 + CHANGE_RATIO:
-            return (Verdict.ROSE if moved >= 1.0 / CREEPAGE_BAND else Verdict.UNKNOWN), ratio
         if ratio < 1.0 - CHANGE_RATIO:
             return Verdict.FELL, ratio
+        if moved < 1.0 / CREEPAGE_BAND:
+            return Verdict.UNKNOWN, ratio
+        if ratio > 1.0 + CHANGE_RATIO:
+            return Verdict.ROSE, ratio
         return Verdict.SAME, ratio
