@@ -45,8 +45,9 @@ Either finding sets the estimate's status ``model_mismatch``.
 A flagged change of surface forgets what the old one showed, except beyond a bracketed
 peak, where the falling branch tells (:mod:`~wheel_rail_adhesion.estimation.flagged_change`):
 as high as before, the flag was false and the peak stays; risen, the peak rises by as much
-and sigma carries the rise (as a recovery, above); fallen, the surface is forgotten;
-until then, sigma carries the move the readings since the flag show.
+and sigma carries the rise (as a recovery, above); fallen, or unknown (a creepage that
+came down across the flag, where the branch's own slope lifts |mu|), the surface is
+forgotten; until then, sigma carries the move the readings since the flag show.
 
 With effects in the model (``analyze``'s params file) the checks run on the base curve
 the law filters fit: |mu| over the effects' friction scale then, the limit times the scale
