@@ -161,7 +161,8 @@ def test_a_falling_branch_risen_above_the_peak_leaves_the_new_peak_unlocated() -
     """Held at s = 0.3 past a bracketed peak of 0.3, the rails come to transmit 0.32 (the
     sliding cleaned the surface): the bound rises to it, but the new surface's peak lies
     at a creepage not seen since, so the limit carries UNLOCATED_SPREAD until the creepage
-    comes back below the new bound's."""
+    has come down past the new peak: a flat falling branch does not locate it, one that
+    falls short of the bound below the bound's creepage does."""
     g = LimitGuard(GATE)
     for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
         g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
@@ -171,8 +172,12 @@ def test_a_falling_branch_risen_above_the_peak_leaves_the_new_peak_unlocated() -
     lim = LimitEstimate(0.33, 0.005, 0.2, 0.01)
     assert g.demonstrated.peak_unlocated and not g.demonstrated.bracketed
     assert g.publish(lim).limit.adhesion_limit_std >= UNLOCATED_SPREAD * 0.33
-    for i, s in enumerate(np.linspace(0.3, 0.1, 50)):  # back down the new falling branch
-        g.observe(measurement(5.0 + 0.02 * i, float(s), 0.33), 1.0, False)
+    for i, s in enumerate(np.linspace(0.3, 0.2, 25)):  # back down a flat falling branch
+        g.observe(measurement(5.0 + 0.02 * i, float(s), 0.32), 1.0, False)
+    assert g.demonstrated.peak_unlocated  # below the bound's creepage, as high as it
+    for i, s in enumerate(np.linspace(0.2, 0.05, 50)):  # on down, past the new peak
+        mu = 0.32 - 0.5 * max(0.15 - float(s), 0.0)
+        g.observe(measurement(5.5 + 0.02 * i, float(s), mu), 1.0, False)
     assert not g.demonstrated.peak_unlocated
     assert g.publish(lim).limit.adhesion_limit_std < 0.1 * 0.33
 

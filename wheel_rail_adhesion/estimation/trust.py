@@ -28,7 +28,7 @@ published limit consistent with what the measurements themselves show:
   falling branch rises above the bracketed peak itself, the bound follows it, but the new
   surface's peak lies at a creepage not seen since: sigma carries the unlocated spread
   (:data:`~wheel_rail_adhesion.estimation.extrapolation.UNLOCATED_SPREAD`) until the
-  creepage comes back below the new bound's. Otherwise a
+  creepage has come down past the new peak. Otherwise a
   model limit whose 2-sigma band does not reach the bound is refuted, and the refuted gap
   goes into sigma (the peak may lie higher still). The bound holds
   at the speed it was shown at (the friction depends on the sliding speed, wet friction on
@@ -147,9 +147,11 @@ class DemonstratedAdhesion:
     @property
     def peak_unlocated(self) -> bool:
         """The falling branch rose above a bracketed peak (the surface improved while the
-        wheel slid, e.g. cleaned), and the creepage has not been below the new bound's
-        since: the new peak lies at a creepage below every one seen on the new surface,
-        higher than the bound by an amount the data do not tell."""
+        wheel slid, e.g. cleaned), and the creepage has not come down past the new peak
+        since (below the new bound's creepage, with the rails surely short of the bound:
+        a falling branch that is flat at large sliding speeds stays as high): the new peak
+        lies at a creepage below every one seen on the new surface, higher than the bound
+        by an amount the data do not tell."""
         return self._risen_beyond
 
     @property
@@ -225,8 +227,9 @@ class DemonstratedAdhesion:
         sigma = math.sqrt(max(m.adhesion_var, 0.0))
         s = abs(m.creepage)
         self._lowest_creepage = min(self._lowest_creepage, s)
-        if s * REVISIT_BAND < self._creepage:
-            self._risen_beyond = False  # below the bound's creepage: the new curve is seen
+        surely_short = abs(m.adhesion) + 2.0 * DEMONSTRATION_SIGMAS * sigma < self.value
+        if s * REVISIT_BAND < self._creepage and surely_short:
+            self._risen_beyond = False  # down past the new peak: the rails fell short of it
         if self._creepage / REVISIT_BAND <= s <= self._creepage * REVISIT_BAND:
             short = abs(m.adhesion) + DEMONSTRATION_SIGMAS * sigma
             short_of_bound = short < (1.0 - REVISIT_SHORTFALL) * self.value
