@@ -32,7 +32,7 @@ CHANGE_RATIO = 0.15
 """Relative move of the falling branch's adhesion across a flag that counts as a change of
 surface [-]. Chosen on the flags judged in the scenario matrix's tune part: the true changes
 moved it by factors of 0.67-0.84 (dry -> wet) and 1.16-1.38 (wet -> dry, while the peak rose
-1.7-1.8 times); the false flags by 0.88-1.25, those above 1.15 with a torque channel 100 ms
+1.7-1.8 times); the false flags by 0.88-1.26, those above 1.15 with a torque channel 100 ms
 late (T34) or on a creepage coming back down (then unknown). The bands overlap: a false
 rise costs sharpness (sigma carries the rise whole), a false fall forgets the peak, as a
 flag does where no peak is bracketed."""
