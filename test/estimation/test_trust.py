@@ -1,5 +1,6 @@
-"""The published limit checked against the data: demonstrated adhesion, the windowed NIS
-test, the model_mismatch status."""
+"""The published limit checked against the data: demonstrated adhesion, a bracketed peak
+and what moves it, a flagged change judged by the falling branch, the model_mismatch
+status."""
 
 from __future__ import annotations
 
