@@ -75,9 +75,8 @@ def test_the_reference_is_the_stretch_before_the_detectors_lag() -> None:
     is compared with the adhesion before it, not with itself."""
     check = FlaggedChange(READINGS)
     _before(check, 0.2, until=1.7)
-    _before_end = 1.7
     for i in range(15):  # 0.3 s on the new surface before the flag
-        check.add(_before_end + 0.02 * i, S, 0.3)
+        check.add(1.7 + 0.02 * i, S, 0.3)
     assert BEFORE_WINDOW[1] > 0.3
     assert check.open(2.0, 0.0)
     said = [check.add(2.0 + 0.02 * i, S, 0.3) for i in range(READINGS)][-1]

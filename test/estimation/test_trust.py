@@ -158,18 +158,30 @@ def test_a_stationary_falling_branch_knows_the_peak_as_well_as_its_reference_did
     assert 2.0 < age_short < 4.0  # the bound was last shown near s = 0.0125, at t ~ 0.1 s
 
 
+def _guard_past_the_peak() -> LimitGuard:
+    """A guard that saw :func:`_curve` swept up past its peak to s = 0.3 by t = 4 s."""
+    g = LimitGuard(GATE)
+    for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
+        g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
+    return g
+
+
+def _hold(g: LimitGuard, mu: float, scale: float = 1.0) -> None:
+    """1 s at s = 0.3 from t = 4 s, the rails transmitting ``mu`` under the effects'
+    friction ``scale``."""
+    for i in range(50):
+        g.observe(measurement(4.0 + 0.02 * i, 0.3, mu), 1.0, False, scale)
+
+
 def test_a_falling_branch_risen_above_the_peak_leaves_the_new_peak_unlocated() -> None:
     """Held at s = 0.3 past a bracketed peak of 0.3, the rails come to transmit 0.32 (the
     sliding cleaned the surface): the bound rises to it, but the new surface's peak lies
     at a creepage not seen since, so the limit carries UNLOCATED_SPREAD until the creepage
     has come down past the new peak: a flat falling branch does not locate it, one that
     falls short of the bound below the bound's creepage does."""
-    g = LimitGuard(GATE)
-    for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
-        g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
+    g = _guard_past_the_peak()
     assert g.demonstrated.bracketed and not g.demonstrated.peak_unlocated
-    for i in range(50):
-        g.observe(measurement(4.0 + 0.02 * i, 0.3, 0.32), 1.0, False)
+    _hold(g, 0.32)
     lim = LimitEstimate(0.33, 0.005, 0.2, 0.01)
     assert g.demonstrated.peak_unlocated and not g.demonstrated.bracketed
     assert g.publish(lim).limit.adhesion_limit_std >= UNLOCATED_SPREAD * 0.33
@@ -189,9 +201,7 @@ def test_a_bracketed_peak_follows_the_friction_scale_of_the_effects() -> None:
     s = 0.3 is 1.5 times the old falling branch, no rise of the base curve, and the
     published peak is the bracket times 1.5. Before the rails show the curve under the
     new scale, the lift is the model's alone and sigma carries it."""
-    g = LimitGuard(GATE)
-    for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
-        g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False, 1.0)
+    g = _guard_past_the_peak()
     assert g.demonstrated.bracketed
     lim = LimitEstimate(0.28, 0.005, 0.01, 0.001)
     bracket = g.publish(lim, 1.0).limit
@@ -201,27 +211,20 @@ def test_a_bracketed_peak_follows_the_friction_scale_of_the_effects() -> None:
     # no data under the new scale yet: the lift is the effect model's word, sigma carries it
     lifted = EFFECT_LIFT_SPREAD * (scale - 1.0) * said.adhesion_limit
     assert said.adhesion_limit_std >= lifted
-    for i in range(50):
-        g.observe(measurement(4.0 + 0.02 * i, 0.3, scale * _curve(0.3)), 1.0, False, scale)
+    _hold(g, scale * _curve(0.3), scale)
     assert g.demonstrated.bracketed and not g.demonstrated.peak_unlocated
     scaled = g.publish(LimitEstimate(scale * 0.28, scale * 0.005, 0.01, 0.001), scale).limit
     assert scaled.adhesion_limit == pytest.approx(scale * bracket.adhesion_limit, rel=1e-3)
     assert scale * bracket.adhesion_limit_std <= scaled.adhesion_limit_std < lifted  # shown
-    unscaled = LimitGuard(GATE)  # the same data with the scale unknown: a rise, unlocated
-    for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
-        unscaled.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
-    for i in range(50):
-        unscaled.observe(measurement(4.0 + 0.02 * i, 0.3, scale * _curve(0.3)), 1.0, False)
+    unscaled = _guard_past_the_peak()  # the same data with the scale unknown: a rise, unlocated
+    _hold(unscaled, scale * _curve(0.3))
     assert unscaled.demonstrated.peak_unlocated
 
 
 def _bracketed_and_held() -> LimitGuard:
     """:func:`_curve` swept up past its peak to s = 0.3 by t = 4 s, then held there 1 s."""
-    g = LimitGuard(GATE)
-    for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
-        g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
-    for i in range(50):
-        g.observe(measurement(4.0 + 0.02 * i, 0.3, _curve(0.3)), 1.0, False)
+    g = _guard_past_the_peak()
+    _hold(g, _curve(0.3))
     assert g.demonstrated.bracketed
     return g
 

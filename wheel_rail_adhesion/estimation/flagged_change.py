@@ -38,7 +38,9 @@ rise costs sharpness (sigma carries the rise whole), a false fall forgets the pe
 flag does where no peak is bracketed."""
 CREEPAGE_BAND = 1.1
 """Factor by which the median creepage after the flag may lie below the one before it for a
-rise, or no change, of the adhesion to speak of the surface [-]."""
+rise, or no change, of the adhesion to speak of the surface [-]: on Polach's dry and wet
+sets (Polach 2005; k_A, k_S, mu0, A, B as in the simulator) over s = 0.05-0.3 at 80-300
+km/h, a creepage 10 % lower lifts |mu| by 3.4 % at most, well inside :data:`CHANGE_RATIO`."""
 BEFORE_WINDOW = (1.0, 0.5)
 """Start and end of the reference stretch before the flag [s before it]: the matrix's true
 changes were flagged 0.1 s after they began, so the last 0.5 s are left out."""
@@ -72,7 +74,7 @@ class FlaggedChange:
         self.close()
 
     def close(self) -> None:
-        """End an open check without a verdict (the surface was forgotten anyway)."""
+        """End an open check: judged, or dropped because the surface was forgotten."""
         self.checking = False
         self._after = []
 

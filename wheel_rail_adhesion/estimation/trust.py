@@ -155,14 +155,14 @@ class DemonstratedAdhesion:
         return self._risen_beyond
 
     @property
-    def bound_creepage(self) -> float:
-        """|s| where the bound was shown [-] (NaN before any)."""
-        return self._creepage
+    def falling_from(self) -> float:
+        """|s| beyond which the bound's falling branch lies [-]: the bound's creepage out
+        of its revisit band (NaN before any bound)."""
+        return self._creepage * REVISIT_BAND
 
     def beyond_bound(self, s: float) -> bool:
-        """Whether creepage ``s`` [-] lies beyond the bound's creepage (out of its revisit
-        band)."""
-        return s > self._creepage * REVISIT_BAND
+        """Whether creepage ``s`` [-] lies on the bound's falling branch."""
+        return s > self.falling_from
 
     def restart_tracking(self) -> None:
         """Forget the falling branch's rise and decline seen so far (a reset, a new bound,
@@ -241,7 +241,7 @@ class DemonstratedAdhesion:
                 self.reset()
                 self._speed = speed
         elif (
-            sure_creepage(m) > self._creepage * REVISIT_BAND  # not the creepage's noise
+            sure_creepage(m) > self.falling_from  # not the creepage's noise
             and self._creepage >= CHANGE_MIN_CREEPAGE  # below it no curve has its peak
             and self._lowest_creepage * REVISIT_BAND <= self._creepage  # came up to it
             and abs(m.adhesion) < self.value
@@ -369,11 +369,10 @@ class LimitGuard:
         beyond a bracketed peak and the falling branch can tell (module docstring); then the
         bracket stands, its trackers restarted, until :meth:`_judge`."""
         d = self.demonstrated
-        falling_from = d.bound_creepage * REVISIT_BAND
         if (
             d.bracketed
             and d.beyond_bound(abs(m.creepage))
-            and self._flagged.open(m.stamp, falling_from)
+            and self._flagged.open(m.stamp, d.falling_from)
         ):
             d.restart_tracking()
         else:
