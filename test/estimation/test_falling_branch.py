@@ -9,10 +9,11 @@ from wheel_rail_adhesion.estimation.falling_branch import FALLING_AGE, FallingBr
 
 def test_a_reading_is_a_reference_only_once_it_is_old_enough() -> None:
     branch = FallingBranch()
-    branch.record(0.2, 1.0, 0.25, 1.0, 2.0)
+    branch.record(0.2, 1.0, 0.25, 1.0, 2.0, 7.5)
     assert branch.reference(0.2, 1.0 + 0.5 * FALLING_AGE) is None
     ref = branch.reference(0.2, 1.0 + FALLING_AGE)
-    assert ref is not None and (ref.lower, ref.decline, ref.age) == (0.25, 1.0, 2.0)
+    assert ref is not None
+    assert (ref.lower, ref.decline, ref.age, ref.work_age) == (0.25, 1.0, 2.0, 7.5)
 
 
 def test_the_reference_is_the_highest_at_a_creepage_no_smaller() -> None:

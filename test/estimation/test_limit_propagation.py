@@ -10,6 +10,7 @@ from filterpy.kalman import MerweScaledSigmaPoints, unscented_transform
 
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.limit_propagation import (
+    LimitEstimate,
     LimitPropagator,
     peak_moments,
     sigma_points,
@@ -172,3 +173,12 @@ def test_friction_scale_is_a_law_with_scaled_friction() -> None:
     assert scaled.adhesion_limit == pytest.approx(expected.adhesion_limit, rel=1e-9)
     assert scaled.optimal_creepage == pytest.approx(expected.optimal_creepage, rel=1e-9)
     assert scaled.adhesion_limit < 0.15
+
+
+def test_a_scaled_limit_scales_its_std_and_adds_a_spread_in_quadrature() -> None:
+    lim = LimitEstimate(-0.2, 0.01, 0.01, 0.002)
+    assert lim.scaled(1.0) is lim
+    out = lim.scaled(1.5, spread=0.02)
+    assert out.adhesion_limit == pytest.approx(-0.3)
+    assert out.adhesion_limit_std == pytest.approx(np.hypot(0.015, 0.02))
+    assert (out.optimal_creepage, out.optimal_creepage_std) == (0.01, 0.002)

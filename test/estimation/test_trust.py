@@ -21,6 +21,7 @@ from wheel_rail_adhesion.estimation.trust import (
     DEMONSTRATION_RUN,
     EFFECT_LIFT_SPREAD,
     RECOVERY_MIN,
+    WORK_DRIFT,
     DemonstratedAdhesion,
     LimitGuard,
     trusted_limit,
@@ -62,10 +63,12 @@ def _curve(s: float) -> float:
     return 0.3 * (2.0 * s / 0.01) / (1.0 + (s / 0.01) ** 2) if s < 0.01 else 0.3 - 0.3 * s
 
 
-def _sweep(d: DemonstratedAdhesion, creepages: np.ndarray, t0: float = 0.0) -> None:
-    """:func:`_curve` swept over ``creepages``."""
+def _sweep(
+    d: DemonstratedAdhesion, creepages: np.ndarray, t0: float = 0.0, speed: float = 33.3
+) -> None:
+    """:func:`_curve` swept over ``creepages`` at vehicle speed ``speed`` [m/s]."""
     for i, s in enumerate(creepages):
-        d.add(measurement(t0 + 0.02 * i, float(s), _curve(float(s))))
+        d.add(measurement(t0 + 0.02 * i, float(s), _curve(float(s)), speed))
 
 
 def test_a_peak_is_bracketed_only_when_the_creepage_came_up_through_it() -> None:
@@ -156,6 +159,29 @@ def test_a_stationary_falling_branch_knows_the_peak_as_well_as_its_reference_did
     age_long = long.stamp - long.shown_at
     assert age_short == pytest.approx(age_long, abs=0.05)
     assert 2.0 < age_short < 4.0  # the bound was last shown near s = 0.0125, at t ~ 0.1 s
+    # the frictional work likewise: 2 s more at s = 0.3 would add 2 * 0.21 * 0.3 * 33.3 m
+    assert short.work_age() == pytest.approx(long.work_age(), rel=0.05)
+
+
+def test_a_bracket_ages_with_the_frictional_work_done_since_it_was_shown() -> None:
+    """The same sweep past the peak, in the same time, at 20 and at 60 m/s: the faster
+    wheel slid three times as far and did three times the frictional work, and the
+    bracket's sigma carries the difference (WORK_DRIFT); the time drift is the same."""
+    slow, fast = DemonstratedAdhesion(), DemonstratedAdhesion()
+    creepages = np.linspace(0.001, 0.3, 200)
+    _sweep(slow, creepages, speed=20.0)
+    _sweep(fast, creepages, speed=60.0)
+    assert slow.bracketed and fast.bracketed
+    assert slow.work_age() > 1.0  # [m]: 0.2 m/s and more, sliding for ~3.5 s
+    assert fast.work_age() == pytest.approx(3.0 * slow.work_age())
+    lim = LimitEstimate(0.28, 0.01, 0.01, 0.001)
+    consistency = InnovationConsistency(GATE)
+    sigma_slow = trusted_limit(lim, slow, consistency).limit
+    sigma_fast = trusted_limit(lim, fast, consistency).limit
+    assert sigma_fast.adhesion_limit == sigma_slow.adhesion_limit
+    extra = WORK_DRIFT**2 * (fast.work_age() - slow.work_age()) * sigma_fast.adhesion_limit**2
+    gained = sigma_fast.adhesion_limit_std**2 - sigma_slow.adhesion_limit_std**2
+    assert gained == pytest.approx(extra, rel=1e-6)
 
 
 def _guard_past_the_peak() -> LimitGuard:

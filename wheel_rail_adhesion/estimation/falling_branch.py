@@ -40,11 +40,14 @@ def _bin(s: float) -> int:
 @dataclass(frozen=True, slots=True)
 class Reference:
     """The highest earlier lower bound ``lower`` = |mu| - 2 sigma [-] at a creepage no
-    smaller, with the ``decline`` factor [-] and bracket ``age`` [s] it was measured under."""
+    smaller, with the ``decline`` factor [-], the bracket ``age`` [s] and its ``work_age``
+    (frictional work per unit normal load since the surface was shown [m]) it was measured
+    under."""
 
     lower: float
     decline: float
     age: float
+    work_age: float = 0.0
 
 
 class FallingBranch:
@@ -54,7 +57,8 @@ class FallingBranch:
         self._lower = np.full(_BINS, -math.inf)
         self._decline = np.ones(_BINS)
         self._age = np.zeros(_BINS)
-        self._maturing: deque[tuple[float, int, float, float, float]] = deque()
+        self._work_age = np.zeros(_BINS)
+        self._maturing: deque[tuple[float, int, float, float, float, float]] = deque()
 
     def reference(self, s: float, stamp: float) -> Reference | None:
         """The reference for a reading at |s| = ``s`` [-] at ``stamp`` [s]: the highest
@@ -62,18 +66,31 @@ class FallingBranch:
         :data:`FALLING_AGE` old, None if there is none."""
         maturing = self._maturing
         while maturing and maturing[0][0] <= stamp - FALLING_AGE:
-            _, k, lower, decline, age = maturing.popleft()
+            _, k, lower, decline, age, work_age = maturing.popleft()
             if lower > self._lower[k]:
-                self._lower[k], self._decline[k], self._age[k] = lower, decline, age
+                self._lower[k], self._decline[k] = lower, decline
+                self._age[k], self._work_age[k] = age, work_age
         k = _bin(s)
         best = k + int(np.argmax(self._lower[k:]))
         if not self._lower[best] > 0.0:
             return None
         return Reference(
-            float(self._lower[best]), float(self._decline[best]), float(self._age[best])
+            float(self._lower[best]),
+            float(self._decline[best]),
+            float(self._age[best]),
+            float(self._work_age[best]),
         )
 
-    def record(self, s: float, stamp: float, lower: float, decline: float, age: float) -> None:
+    def record(
+        self,
+        s: float,
+        stamp: float,
+        lower: float,
+        decline: float,
+        age: float,
+        work_age: float = 0.0,
+    ) -> None:
         """Keep a reading at |s| = ``s`` [-] and ``stamp`` [s]: its ``lower`` bound [-],
-        and the ``decline`` [-] and bracket ``age`` [s] the surface was known by then."""
-        self._maturing.append((stamp, _bin(s), lower, decline, age))
+        and the ``decline`` [-], bracket ``age`` [s] and ``work_age`` [m] the surface was
+        known by then."""
+        self._maturing.append((stamp, _bin(s), lower, decline, age, work_age))

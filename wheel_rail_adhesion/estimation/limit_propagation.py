@@ -38,6 +38,18 @@ class LimitEstimate:
     optimal_creepage: float
     optimal_creepage_std: float
 
+    def scaled(self, factor: float, spread: float = 0.0) -> LimitEstimate:
+        """The limit and its std [-] multiplied by ``factor`` [-], ``spread`` [-] added to
+        the std in quadrature (s_opt kept): the limit under another friction scale."""
+        if factor == 1.0 and spread == 0.0:
+            return self
+        return LimitEstimate(
+            self.adhesion_limit * factor,
+            math.hypot(self.adhesion_limit_std * factor, spread),
+            self.optimal_creepage,
+            self.optimal_creepage_std,
+        )
+
 
 class LimitPropagator:
     """Unscented transform of (mu_max, s_opt) for one creep curve family."""

@@ -17,7 +17,8 @@ published limit consistent with what the measurements themselves show:
   from below since the last change: a surface that changed while the wheel slid far past
   its peak shows only its falling branch, whose highest point is no peak): the peak is the
   bound's measured |mu|, known to its measurement sigma, :data:`BRACKET_SPREAD` and an
-  ageing spread (:data:`BRACKET_DRIFT`: the surface may drift since it was last seen),
+  ageing spread (:data:`BRACKET_DRIFT` per sqrt of the time and :data:`WORK_DRIFT` per sqrt
+  of the frictional work since the surface was last seen: it may drift, and heat),
   whatever the model says; when the falling branch later rises at a creepage no smaller
   (by more than :data:`RECOVERY_MIN`: the surface improved, e.g. cleaned by the sliding),
   the peak is taken to have risen by as much, and sigma carries the rise; when it
@@ -78,15 +79,20 @@ peak may lie from the highest adhesion measured on the way through it (the sweep
 between measurements, a drift of the surface since). Chosen on the simulated sweeps
 sweep_dry_120 and sweep_no_effect (median errors 0.2-0.4 %, sigma within the sharpness target)."""
 BRACKET_DRIFT = 0.012
-"""Relative std a bracketed peak gains per sqrt(s) while nothing shows the surface [1/sqrt(s)]
-(a random walk of the surface, as the filters' ``parameter_drift``): frictional heating
-lowered the simulated dry peak by 13 % within 8 s at s = 0.3 (sweep_with_thermal). Where
-the creepage returns to the bound's or to a falling-branch creepage seen before, the data
-show the drift (the decline and the recovery); over creepages seen for the first time
-nothing does. The trade between coverage and sharpness, on the matrix's sweeps: with 2 %
-the thermal sweeps' coverage rises (T25 80 -> 90 %, A24 85 -> 99 %) and three more sweeps
-fail the sharpness bound; with 5 % every thermal sweep but T24 reaches 98 % and the clean
-sweeps' sigma rises to ~10 % of the limit."""
+"""Relative std a bracketed peak gains per sqrt(s) while nothing shows the surface
+[1/sqrt(s)] (a random walk of the surface, as the filters' ``parameter_drift``). Where the
+creepage returns to the bound's or to a falling-branch creepage seen before, the data show
+the drift (the decline and the recovery); over creepages seen for the first time nothing
+does. On the matrix's sweeps 2 % lifted the thermal sweeps' coverage (T25 80 -> 90 %) and
+three more sweeps failed the sharpness bound; 5 % put the clean sweeps' sigma at ~10 %."""
+WORK_DRIFT = 0.01
+"""Relative std a bracketed peak gains per sqrt of the frictional work per unit normal load
+since the rails last showed it [1/sqrt(m)]: the integral of |mu| |s| V dt. Frictional
+heating lowers the friction with the energy dissipated (contact temperatures of several
+hundred kelvin at large creepage: Ertz & Knothe 2002). Chosen on the matrix's tune part:
+1 % lifts the thermal sweeps' coverage (T25 80 -> 84 %; accept part A24 85 -> 93 %) and
+puts one clean sweep past the sharpness bound (T51 4.9 -> 5.4 %); 2 % with half the time
+drift brings T25 to 98 % and three clean sweeps past it."""
 DEMONSTRATION_SIGMAS = 2.0
 """Measurement sigmas taken off |mu| before it counts as demonstrated [-] (~98 % one-sided)."""
 DEMONSTRATION_RUN = 3
@@ -127,6 +133,7 @@ class DemonstratedAdhesion:
     :data:`DEMONSTRATION_RUN` (a lower bound of the peak; module docstring)."""
 
     def __init__(self) -> None:
+        self.work = 0.0  # frictional work per unit normal load done so far [m]
         self.reset()
 
     def reset(self) -> None:
@@ -139,6 +146,7 @@ class DemonstratedAdhesion:
         self.bracketed = False  # the adhesion fell short of the bound beyond its creepage
         self._risen_beyond = False  # the bound was raised beyond a bracketed peak's creepage
         self.shown_at = math.nan  # when the rails last showed the bound [s]
+        self.shown_work = math.nan  # the frictional work done by then [m]
         self.stamp = math.nan  # the newest measurement's [s]
         self._lowest_creepage = math.inf  # smallest |s| since the reset [-]
         self.restart_tracking()
@@ -198,12 +206,28 @@ class DemonstratedAdhesion:
             upper = max(lo + 2.0 * DEMONSTRATION_SIGMAS * sd for lo, sd in self._recent)
             self.decline = ref.decline * min(upper / ref.lower, 1.0)
             self.shown_at = max(self.shown_at, stamp - ref.age)
-        self._falling.record(s, stamp, self._recent[-1][0], self.decline, self.age_at(stamp))
+            self.shown_work = max(self.shown_work, self.work - ref.work_age)
+        self._falling.record(
+            s, stamp, self._recent[-1][0], self.decline, self.age_at(stamp), self.work_age()
+        )
 
     def age_at(self, stamp: float) -> float:
         """Time from when the rails last showed the surface as the bracket holds it to
         ``stamp`` [s]."""
         return max(stamp - self.shown_at, 0.0)
+
+    def work_age(self) -> float:
+        """Frictional work per unit normal load done since the rails last showed the
+        surface as the bracket holds it [m] (:data:`WORK_DRIFT`)."""
+        age = self.work - self.shown_work
+        return age if age > 0.0 else 0.0  # also before any bound (NaN)
+
+    def _add_work(self, m: AdhesionMeasurement, s: float) -> None:
+        """The frictional work per unit normal load since the previous measurement,
+        |mu| |s| V dt [m] (dt at most 1 s: a gap is not all sliding)."""
+        dt = m.stamp - self.stamp
+        if dt > 0.0:
+            self.work += abs(m.adhesion) * s * abs(m.vehicle_speed) * min(dt, 1.0)
 
     def _track_recovery(self, s: float, mu: float, sigma: float) -> None:
         """While bracketed: the falling branch's lowest point, and by how much the rails
@@ -226,6 +250,7 @@ class DemonstratedAdhesion:
             self._speed = m.vehicle_speed
         sigma = math.sqrt(max(m.adhesion_var, 0.0))
         s = abs(m.creepage)
+        self._add_work(m, s)
         self._lowest_creepage = min(self._lowest_creepage, s)
         surely_short = abs(m.adhesion) + 2.0 * DEMONSTRATION_SIGMAS * sigma < self.value
         if s * REVISIT_BAND < self._creepage and surely_short:
@@ -235,7 +260,7 @@ class DemonstratedAdhesion:
             short_of_bound = short < (1.0 - REVISIT_SHORTFALL) * self.value
             self._short_run = self._short_run + 1 if short_of_bound else 0
             if not short_of_bound:
-                self.shown_at = m.stamp  # shown again
+                self.shown_at, self.shown_work = m.stamp, self.work  # shown again
             if self._short_run >= DEMONSTRATION_RUN:  # the rails no longer transmit it
                 speed = self._speed
                 self.reset()
@@ -258,7 +283,7 @@ class DemonstratedAdhesion:
                 self._risen_beyond = self._risen_beyond or beyond
                 self.value, self.sigma, self._creepage = shown, shown_sigma, s
                 self.bracketed = False
-                self.shown_at = m.stamp
+                self.shown_at, self.shown_work = m.stamp, self.work
                 self.restart_tracking()
         self.stamp = m.stamp
 
@@ -289,6 +314,7 @@ def trusted_limit(
         relative = math.sqrt(
             BRACKET_SPREAD**2
             + BRACKET_DRIFT**2 * demonstrated.age_at(demonstrated.stamp)
+            + WORK_DRIFT**2 * demonstrated.work_age()
             + (recovery - 1.0) ** 2
             + (1.0 - decline) ** 2
         )
@@ -401,14 +427,14 @@ class LimitGuard:
         effects' ``friction_scale`` [-] now (:meth:`observe`). While a flagged change is
         judged, sigma carries the move of the falling branch across it."""
         d = self.demonstrated
-        base = _scaled(lim, 1.0 / friction_scale)
+        base = lim.scaled(1.0 / friction_scale)
         widened = widen_for_extrapolation(base, d.value, self.peak_creepage_seen, d.peak_unlocated)
         trusted = trusted_limit(widened, self.demonstrated, self.consistency)
         lift = friction_scale / self._shown_scale - 1.0  # the effects' word alone
         pending = self._flagged.pending_move  # a flagged change not yet judged
         relative = math.hypot(EFFECT_LIFT_SPREAD * lift, pending)
         spread = relative * friction_scale * trusted.limit.adhesion_limit
-        return TrustedLimit(_scaled(trusted.limit, friction_scale, spread), trusted.mismatch)
+        return TrustedLimit(trusted.limit.scaled(friction_scale, spread), trusted.mismatch)
 
 
 def _on_base_curve(m: AdhesionMeasurement, friction_scale: float) -> AdhesionMeasurement:
@@ -417,17 +443,4 @@ def _on_base_curve(m: AdhesionMeasurement, friction_scale: float) -> AdhesionMea
         return m
     return replace(
         m, adhesion=m.adhesion / friction_scale, adhesion_var=m.adhesion_var / friction_scale**2
-    )
-
-
-def _scaled(lim: LimitEstimate, factor: float, spread: float = 0.0) -> LimitEstimate:
-    """``lim`` with its limit and sigma [-] multiplied by ``factor`` and ``spread`` [-]
-    added to sigma in quadrature (s_opt kept)."""
-    if factor == 1.0 and spread == 0.0:
-        return lim
-    return LimitEstimate(
-        lim.adhesion_limit * factor,
-        math.hypot(lim.adhesion_limit_std * factor, spread),
-        lim.optimal_creepage,
-        lim.optimal_creepage_std,
     )
