@@ -11,12 +11,13 @@ Exits 1 when the best run takes longer than the target.
 from __future__ import annotations
 
 import argparse
-import os
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from machine import machine_line
 
 from wheel_rail_adhesion.sim.simulate import simulate_to_bag
 
@@ -53,11 +54,10 @@ def main(argv: list[str] | None = None) -> int:
             )
             times.append(time.perf_counter() - started)
     best = min(times)
-    load = os.getloadavg()[0]
+    print(machine_line())
     print(
         f"analyze of a 30 s recording: best {best:.2f} s of {args.runs} "
-        f"({', '.join(f'{t:.2f}' for t in times)}); target {args.target:.1f} s; "
-        f"load average {load:.1f} on {os.cpu_count()} cores"
+        f"({', '.join(f'{t:.2f}' for t in times)}); target {args.target:.1f} s"
     )
     if best > args.target:
         print(f"MISS: {best:.2f} s > {args.target:.1f} s", file=sys.stderr)

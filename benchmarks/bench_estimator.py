@@ -16,12 +16,12 @@ exits 1 when a target is missed.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from machine import machine_line
 
 from wheel_rail_adhesion.bag.reader import open_recording
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     names, repeats = (RECORDINGS[:1], 1) if args.check else (RECORDINGS, REPEATS)
     run(RECORDINGS[0], "polach_exponential")  # warm-up: imports, caches, allocator
     failed = False
-    print(f"machine: load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+    print(machine_line())
     print(
         f"{'recording':24s} {'law':20s} {'x real time':>12s} {'p50 [ms]':>9s} "
         f"{'p99 [ms]':>9s}  verdict"

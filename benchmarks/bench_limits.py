@@ -18,12 +18,12 @@ of rig time per scenario).
 
 from __future__ import annotations
 
-import os
 import sys
 from functools import cache
 from pathlib import Path
 
 import numpy as np
+from machine import machine_line
 
 from wheel_rail_adhesion.bag.truth import Truth, limit_errors, score_limits
 from wheel_rail_adhesion.estimation.estimator import (
@@ -65,7 +65,7 @@ def figure_of(name: str, figure: claims.ScenarioFigure) -> float:
 
 
 def main() -> int:
-    print(f"machine: load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+    print(machine_line())
     print(f"{'scenario':30s} {'slip_area_ratio':>15s} {'figure':24s} {'measured':>9s}  bounds")
     failed = False
     for figure in claims.SCENARIO_FIGURES:

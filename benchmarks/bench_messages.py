@@ -15,7 +15,6 @@ Prints a table; exits 1 when the target is missed.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from collections.abc import Callable
@@ -23,6 +22,7 @@ from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
+from machine import machine_line
 
 from wheel_rail_adhesion.bag.messages import output_messages
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     t_ours, t_rclpy = float(np.median(ours)), float(np.median(theirs))
     ratio = t_ours / t_rclpy
     ok = ratio <= TARGET_RATIO
-    print(f"machine: load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+    print(machine_line())
     print(f"{'benchmark':52s} {'measured':>12s}  {'target':12s} verdict")
     rows = [
         ("serialiser: both messages, rosbags typestore [us]", f"{t_ours * 1e6:.1f}", ""),

@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 import recordings
+from machine import machine_line
 from recordings import BAG, long_recording
 
 AXLES = [f"wheelset_{i}" for i in range(1, 5)]
@@ -411,6 +412,7 @@ def main() -> int:
             ),
         ]
     width = max(len(name) for name, *_ in rows)
+    print(machine_line())
     print(f"{'benchmark':{width}s} {'measured':>20s}  {'target':8s} verdict")
     for name, measured, target, ok in rows:
         verdict = "" if ok is None else ("ok" if ok else "MISSED")

@@ -13,12 +13,12 @@ missed.
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 from collections.abc import Callable
 
 import numpy as np
+from machine import machine_line
 
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.limit_propagation import LimitPropagator
@@ -106,8 +106,7 @@ def main() -> int:
             p50 <= TARGET_LIMIT,
         )
     )
-    load = os.getloadavg()[0]
-    print(f"machine: load average {load:.1f} on {os.cpu_count()} CPUs (CPU time of this thread)")
+    print(machine_line(" (the figures: CPU time of this thread)"))
     print(f"{'benchmark':42s} {'measured (p50 / p95)':>22s}  {'target':18s} verdict")
     for name, measured, target, ok in rows:
         print(f"{name:42s} {measured:>22s}  {target:18s} {'ok' if ok else 'MISSED'}")
