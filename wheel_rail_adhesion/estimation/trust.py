@@ -90,8 +90,8 @@ WORK_DRIFT = 0.01
 since the rails last showed it [1/sqrt(m)]: the integral of |mu| |s| V dt. Frictional
 heating lowers the friction with the energy dissipated (contact temperatures of several
 hundred kelvin at large creepage: Ertz & Knothe 2002). Chosen on the matrix's tune part:
-1 % lifts the thermal sweeps' coverage (T25 80 -> 84 %; accept part A24 85 -> 93 %) and
-puts one clean sweep past the sharpness bound (T51 4.9 -> 5.4 %); 2 % with half the time
+1 % lifts the thermal sweeps' coverage (T25 80 -> 83 %; accept part A24 85 -> 91 %) and
+puts one clean sweep past the sharpness bound (T51 4.9 -> 5.3 %); 2 % with half the time
 drift brings T25 to 98 % and three clean sweeps past it."""
 DEMONSTRATION_SIGMAS = 2.0
 """Measurement sigmas taken off |mu| before it counts as demonstrated [-] (~98 % one-sided)."""
