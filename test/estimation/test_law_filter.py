@@ -12,7 +12,6 @@ from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.law_filter import (
     CHANGE_HOLDOFF,
     CHANGE_MIN_CREEPAGE,
-    SATURATION_SPREADS,
     FilterSettings,
     LawFilter,
 )
@@ -116,30 +115,6 @@ def test_no_change_of_surface_below_the_minimum_creepage() -> None:
     for i in range(FilterSettings().change_detection_count + 1):  # above it, they count
         f.update(replace(beyond, stamp=4.0 + 0.02 * i))
     assert f.surface_changes == 1
-
-
-def _onset_beyond_the_family(f: LawFilter) -> None:
-    """4 s of mu = 0.3 at |s| < CHANGE_MIN_CREEPAGE, steeper than any initial slope of the
-    family: the outliers drive the filter towards the flat ends of its bounded maps."""
-    creepages = np.linspace(1e-4, 0.9 * CHANGE_MIN_CREEPAGE, 200)
-    for i, s in enumerate(creepages):
-        f.update(AdhesionMeasurement(0.02 * i, "a1", SPEED, float(s), 5e-9, 0.3, 4e-6))
-
-
-def test_a_change_restarts_the_parameters_the_data_drove_flat() -> None:
-    """After an onset that drove k_A and k_S far out (their maps flat, the Jacobian ~0), the
-    first change detected restarts them at the prior centre, so the filter learns the curve
-    that follows with one change; kept where they were, it flags change after change
-    (6 in this sweep) and misses the curve by ~0.07."""
-    f = LawFilter(CURVE)
-    _onset_beyond_the_family(f)
-    far = np.abs(f.mean - CURVE.prior_mean()) > SATURATION_SPREADS * f.settings.prior_spread
-    assert far.any() and not far.all()  # the precondition: some parameters ran far out
-    u = true_u()
-    for m in sweep(u, back_and_forth(0.12, 100), t0=4.0):
-        f.update(m)
-    assert f.surface_changes == 1
-    assert predicted(f, CHECK) == pytest.approx(CURVE.adhesion(u, CHECK, SPEED), abs=0.006)
 
 
 def test_repeated_changes_cannot_run_away() -> None:

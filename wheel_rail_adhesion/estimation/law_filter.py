@@ -25,12 +25,9 @@ R = var(mu) + (dmu/ds)^2 var(s) + model_noise^2 (the effective-variance treatmen
 errors in variables). Innovations beyond the gate (chi-square, ``gate_probability``) are
 outliers; more than ``change_detection_count`` outliers in a row mean the surface has
 changed, and the covariance is re-opened to the prior's so the filter follows the new
-surface; a parameter the data drove more than :data:`SATURATION_SPREADS` prior sigmas from
-the prior centre restarts there too (the bounded maps are flat so far out: the Jacobian
-vanishes and no re-opened covariance lets the data move it back). Outliers within
-:data:`CHANGE_HOLDOFF` of a change, or at |s| below :data:`CHANGE_MIN_CREEPAGE`, do not
-count: at braking onset the filter is still settling on the initial slope, and a curve's
-friction is not yet seen there.
+surface. Outliers within :data:`CHANGE_HOLDOFF` of a change, or at |s| below
+:data:`CHANGE_MIN_CREEPAGE`, do not count: at braking onset the
+filter is still settling on the initial slope, and a curve's friction is not yet seen there.
 No variance grows past the prior's — not by re-opening (each diagonal is raised to the
 prior's, never added to it) nor by the random walk — so repeated changes cannot run away
 to a covariance whose sigma points leave the physical curves. An outlier is not dropped
@@ -66,15 +63,6 @@ CHANGE_MIN_CREEPAGE = 1e-3
 smallest optimal creepage of Polach's sets on the bundled rig (wet, ~0.01), where the curve
 is still on Kalker's initial slope and tells the friction little (without it: false changes at
 braking onset)."""
-SATURATION_SPREADS = 6.0
-"""Distance from the prior centre, in prior sigmas, beyond which a parameter restarts at
-the prior centre when a change of surface is detected [-]. Polach's reduction factors and
-the friction sit in logistic maps whose slope, 6 units from a prior centre, is 0.3-3 % of
-its largest: a filter driven there by the steep initial slope of a stiff contact (the
-matrix's clean 80 km/h dry sweep T00: k_A -> 0.998, k_S -> 0.001, mu0 -> its bound within
-0.8 s) no longer learns, and its outliers flag change after change. Chosen on the matrix's
-tune part: false changes on its single-surface runs 135 -> 102 (clean ones 17 -> 5); with 4
-the dry->wet runs under slip control lost their coverage (T15 79 -> 36 %)."""
 
 
 @dataclass(frozen=True)
@@ -210,10 +198,6 @@ class LawFilter:
         if self._outlier_run > self.settings.change_detection_count:  # a new surface
             raise_to = np.maximum(self._prior_var - np.diag(self._ekf.P), 0.0)
             self._ekf.P = self._ekf.P + np.diag(raise_to)
-            if self._restart_saturated():
-                h, jac, slope = self._linearise(m, friction_scale)
-                r = m.adhesion_var + slope * slope * m.creepage_var + self.settings.model_noise**2
-                y = m.adhesion - h
             self.surface_changes += 1
             self._changed_at = m.stamp
             step = replace(self._test(y, jac, r), surface_change=True)
@@ -222,16 +206,6 @@ class LawFilter:
             r += step.innovation_var * (step.nis / self._gate - 1.0)
         self._ekf.update(y + jac @ self._ekf.x, R=np.array([[r]]), H=jac)
         return step
-
-    def _restart_saturated(self) -> bool:
-        """Move every parameter farther than :data:`SATURATION_SPREADS` prior sigmas from
-        the prior centre back to it; whether any moved."""
-        centre = self.curve.prior_mean()
-        far = np.abs(self._ekf.x - centre) > SATURATION_SPREADS * self.settings.prior_spread
-        if not far.any():
-            return False
-        self._ekf.x = np.where(far, centre, self._ekf.x)
-        return True
 
     def _test(self, y: float, jac: Array, r: float) -> FilterStep:
         """Innovation statistics and the gate decision for innovation ``y``."""
