@@ -4,8 +4,8 @@ the small-array numpy calls the estimator's hot path is made of.
 
 A figure read beside the references tells a slower machine from slower code. The
 estimator of 2026-12-12 (git 29ccb45), which measured 106-155x real time then, ran at 17x
-on 2026-12-17 with the load below 1; the references then read 0.10-0.17 s and
-1.7-1.8 us.
+on 2026-12-17 with the load below 1. Later that day the references read 0.10-0.21 s and
+1.4-2.1 us, and moved that much within one ``make bench``.
 """
 
 from __future__ import annotations
