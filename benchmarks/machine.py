@@ -2,10 +2,8 @@
 time of two fixed reference workloads measured in the same run — a pure-Python loop, and
 the small-array numpy calls the estimator's hot path is made of.
 
-A figure read beside the references tells a slower machine from slower code. The
-estimator of 2026-12-12 (git 29ccb45), which measured 106-155x real time then, ran at 17x
-on 2026-12-17 with the load below 1. Later that day the references read 0.10-0.21 s and
-1.4-2.1 us, and moved that much within one ``make bench``.
+A figure read beside the references tells a slower machine from slower code: this VM's
+speed drifts by more than its load shows (the README's benchmark table has the figures).
 """
 
 from __future__ import annotations

@@ -22,7 +22,7 @@ def test_the_reference_is_the_highest_at_a_creepage_no_smaller() -> None:
     every creepage recorded there is none."""
     branch = FallingBranch()
     for i, (s, lower) in enumerate(((0.1, 0.30), (0.2, 0.25), (0.3, 0.20))):
-        branch.record(s, 0.1 * i, lower, 0.9 + 0.01 * i, float(i))
+        branch.record(s, 0.1 * i, lower, 0.9 + 0.01 * i, float(i), 0.0)
     later = 10.0
     ref = branch.reference(0.15, later)
     assert ref is not None

@@ -47,7 +47,7 @@ class Reference:
     lower: float
     decline: float
     age: float
-    work_age: float = 0.0
+    work_age: float
 
 
 class FallingBranch:
@@ -88,7 +88,7 @@ class FallingBranch:
         lower: float,
         decline: float,
         age: float,
-        work_age: float = 0.0,
+        work_age: float,
     ) -> None:
         """Keep a reading at |s| = ``s`` [-] and ``stamp`` [s]: its ``lower`` bound [-],
         and the ``decline`` [-], bracket ``age`` [s] and ``work_age`` [m] the surface was

@@ -29,13 +29,12 @@ published limit consistent with what the measurements themselves show:
   falling branch rises above the bracketed peak itself, the bound follows it, but the new
   surface's peak lies at a creepage not seen since: sigma carries the unlocated spread
   (:data:`~wheel_rail_adhesion.estimation.extrapolation.UNLOCATED_SPREAD`) until the
-  creepage has come down past the new peak. Otherwise a
-  model limit whose 2-sigma band does not reach the bound is refuted, and the refuted gap
-  goes into sigma (the peak may lie higher still). The bound holds
-  at the speed it was shown at (the friction depends on the sliding speed, wet friction on
-  the speed itself): it restarts when the speed leaves a band of +-:data:`SPEED_BAND`, and
-  when the rails, back at the creepage where they showed it, no longer transmit it (a
-  gradual change no change detector flags: heating, a returning water film).
+  creepage has come down past the new peak. Otherwise a model limit whose 2-sigma band
+  does not reach the bound is refuted, and the refuted gap goes into sigma (the peak may
+  lie higher still). The bound holds at the speed it was shown at (the friction depends on
+  the sliding speed, wet friction on the speed itself): it restarts when the speed leaves a
+  band of +-:data:`SPEED_BAND`, and when the rails, back at the creepage where they showed
+  it, no longer transmit it (a gradual change no detector flags: heating, returning water).
 - Innovation consistency (:mod:`~wheel_rail_adhesion.estimation.consistency`): a window
   of normalised innovations squared above the time-average NIS test's bound says the model
   does not fit; sigma is scaled by the root of the mean NIS, and comes back when the window
@@ -69,6 +68,7 @@ from wheel_rail_adhesion.estimation.flagged_change import FlaggedChange, Verdict
 from wheel_rail_adhesion.estimation.law_filter import CHANGE_MIN_CREEPAGE
 from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
+from wheel_rail_adhesion.physics.effects import frictional_power
 
 REFUTED_SPREAD = 0.5
 """Std of the published limit per unit of the gap by which the data refuted the model's
@@ -133,7 +133,7 @@ class DemonstratedAdhesion:
     :data:`DEMONSTRATION_RUN` (a lower bound of the peak; module docstring)."""
 
     def __init__(self) -> None:
-        self.work = 0.0  # frictional work per unit normal load done so far [m]
+        self.work = 0.0  # frictional work per unit normal load so far [m]
         self.reset()
 
     def reset(self) -> None:
@@ -217,17 +217,21 @@ class DemonstratedAdhesion:
         return max(stamp - self.shown_at, 0.0)
 
     def work_age(self) -> float:
-        """Frictional work per unit normal load done since the rails last showed the
-        surface as the bracket holds it [m] (:data:`WORK_DRIFT`)."""
+        """Frictional work per unit normal load since the surface was shown [m]."""
         age = self.work - self.shown_work
         return age if age > 0.0 else 0.0  # also before any bound (NaN)
 
-    def _add_work(self, m: AdhesionMeasurement, s: float) -> None:
-        """The frictional work per unit normal load since the previous measurement,
-        |mu| |s| V dt [m] (dt at most 1 s: a gap is not all sliding)."""
+    def _add_work(self, m: AdhesionMeasurement) -> None:
+        """Work per unit normal load since the last measurement: frictional power / Q * dt
+        [m] (:func:`~wheel_rail_adhesion.physics.effects.frictional_power`; dt <= 1 s)."""
         dt = m.stamp - self.stamp
         if dt > 0.0:
-            self.work += abs(m.adhesion) * s * abs(m.vehicle_speed) * min(dt, 1.0)
+            power = frictional_power(m.adhesion, 1.0, m.creepage, m.vehicle_speed)
+            self.work += float(power) * min(dt, 1.0)
+
+    def _mark_shown(self, stamp: float) -> None:
+        """The rails showed the surface at ``stamp`` [s]: both ages restart."""
+        self.shown_at, self.shown_work = stamp, self.work
 
     def _track_recovery(self, s: float, mu: float, sigma: float) -> None:
         """While bracketed: the falling branch's lowest point, and by how much the rails
@@ -250,7 +254,7 @@ class DemonstratedAdhesion:
             self._speed = m.vehicle_speed
         sigma = math.sqrt(max(m.adhesion_var, 0.0))
         s = abs(m.creepage)
-        self._add_work(m, s)
+        self._add_work(m)
         self._lowest_creepage = min(self._lowest_creepage, s)
         surely_short = abs(m.adhesion) + 2.0 * DEMONSTRATION_SIGMAS * sigma < self.value
         if s * REVISIT_BAND < self._creepage and surely_short:
@@ -260,7 +264,7 @@ class DemonstratedAdhesion:
             short_of_bound = short < (1.0 - REVISIT_SHORTFALL) * self.value
             self._short_run = self._short_run + 1 if short_of_bound else 0
             if not short_of_bound:
-                self.shown_at, self.shown_work = m.stamp, self.work  # shown again
+                self._mark_shown(m.stamp)  # shown again
             if self._short_run >= DEMONSTRATION_RUN:  # the rails no longer transmit it
                 speed = self._speed
                 self.reset()
@@ -283,7 +287,7 @@ class DemonstratedAdhesion:
                 self._risen_beyond = self._risen_beyond or beyond
                 self.value, self.sigma, self._creepage = shown, shown_sigma, s
                 self.bracketed = False
-                self.shown_at, self.shown_work = m.stamp, self.work
+                self._mark_shown(m.stamp)
                 self.restart_tracking()
         self.stamp = m.stamp
 
