@@ -58,7 +58,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "wheel-rail-adhesion = wheel_rail_adhesion.cli.main:main",
+            "wheel-rail-adhesion = wheel_rail_adhesion.cli.main:console_script",
             "adhesion_estimator = wheel_rail_adhesion.ros.node:main",
             "slip_controller = wheel_rail_adhesion.ros.slip_controller:main",
             "wsp_rig = wheel_rail_adhesion.ros.rig_node:main",

@@ -173,3 +173,18 @@ def test_help_imports_no_command_dependency() -> None:
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.splitlines()[-1] == "[] ['wheel_rail_adhesion.errors']"
+
+
+def test_the_console_script_returns_main_s_status_and_skips_the_exit_collections() -> None:
+    probe = (
+        "import gc, sys\n"
+        "sys.argv = ['wheel-rail-adhesion', 'no-such-command']\n"
+        "from wheel_rail_adhesion.cli.main import console_script\n"
+        "status = console_script()\n"
+        "print(status, gc.get_freeze_count() > 0)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["2", "True"]

@@ -16,11 +16,9 @@ and the vehicle speed's is pinned at 0.
 from __future__ import annotations
 
 import csv
-import importlib
 import json
-import multiprocessing
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +26,7 @@ import numpy as np
 
 from wheel_rail_adhesion.analysis.fit import Analysis, CandidateScore, Fit, MeasuredSeries
 from wheel_rail_adhesion.analysis.selection import analyze_samples
+from wheel_rail_adhesion.analysis.workers import start_workers, submit
 from wheel_rail_adhesion.bag.reader import open_recording
 from wheel_rail_adhesion.bag.truth import Truth, score_limits, truth_beside
 from wheel_rail_adhesion.config.loading import load_configuration
@@ -49,9 +48,6 @@ MODEL_PRIOR_SPREAD = 0.3
 the online filter still follows changes of surface."""
 
 
-WORKERS = 2
-"""Worker processes of an analysis (this machine's cores; the main process mostly waits)."""
-
 REPORT_FILES = (
     "report.json",
     "report.md",
@@ -64,27 +60,28 @@ REPORT_FILES = (
 
 
 def run_analysis(
-    bag: Path, *, params: Path | None = None, law: str | None = None, out_dir: Path
+    bag: Path,
+    *,
+    params: Path | None = None,
+    law: str | None = None,
+    out_dir: Path,
+    workers: ProcessPoolExecutor | None = None,
 ) -> Analysis:
     """Analyse recording ``bag`` and write the report files into ``out_dir`` (replacing
-    only what this tool wrote there: :func:`~wheel_rail_adhesion.output_paths.claim_outputs`)."""
+    only what this tool wrote there: :func:`~wheel_rail_adhesion.output_paths.claim_outputs`).
+
+    ``workers``: the pool that scores a round's candidates side by side, runs the online
+    filter before and after (with a truth.csv) and draws the plots (its start under way:
+    :func:`~wheel_rail_adhesion.analysis.workers.start_workers`); shut down at the end.
+    None starts one once the inputs are known good."""
     recording = open_recording(bag)
     rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
     claim_outputs(out_dir, REPORT_FILES, inputs=(bag, params))
     law = config.friction_law
     if law == "auto":
         raise UsageError("analyze fits one law; choose one with --law (e.g. polach_exponential)")
-    # worker processes score a round's candidates side by side and, with a truth.csv, run
-    # the online filter before and after (the 'before' run needs no analysis); once the
-    # inputs are known good, and before the recording is measured, so that they load
-    # meanwhile; spawned, not forked: a fork of a process with running threads (numba,
-    # BLAS) can deadlock
-    pool = ProcessPoolExecutor(WORKERS, mp_context=multiprocessing.get_context("spawn"))
+    pool = workers or start_workers()
     try:
-        # a spawning pool starts a worker per task while none idles: one task each, that
-        # loads this module (and the fits)
-        for _ in range(WORKERS):
-            pool.submit(importlib.import_module, __name__)
         samples = list(recording.samples())
         truth = truth_beside(bag)
         before = pool.submit(limit_figures, samples, rig, config, truth) if truth else None
@@ -95,7 +92,7 @@ def run_analysis(
         if before is not None and truth is not None:
             model = EstimatorConfig.from_params(load_params_file(Path(out_dir) / "model.yaml"))
             after = pool.submit(limit_figures, samples, rig, model, truth)
-        write_plots(analysis, out_dir)
+        write_plots(analysis, out_dir, executor=pool)
         if before is not None and after is not None:
             report_path = Path(out_dir) / "report.json"
             report = json.loads(report_path.read_text())
@@ -187,11 +184,20 @@ def write_report(
     _write_markdown(out_dir / "report.md", report)
 
 
-def write_plots(analysis: Analysis, out_dir: Path) -> None:
+def write_plots(analysis: Analysis, out_dir: Path, executor: Executor | None = None) -> None:
     """residuals.png (residuals against each candidate's driver, before and after) and
-    curves.png (the adhesion-creepage curves)."""
+    curves.png (the adhesion-creepage curves), drawn side by side on ``executor`` (None:
+    here, one after the other)."""
     series, before, after = _predictions(analysis)
-    _plot(Path(out_dir), analysis, series, before, after)
+    out_dir = Path(out_dir)
+    drawn = [
+        submit(executor, _plot_residuals, out_dir / "residuals.png", analysis, series),
+        submit(
+            executor, _plot_curves, out_dir / "curves.png", analysis.effects, series, before, after
+        ),
+    ]
+    for figure in drawn:
+        figure.result()
 
 
 def all_parameters(analysis: Analysis, series: MeasuredSeries) -> dict[str, float]:
@@ -284,16 +290,17 @@ def _write_markdown(path: Path, report: dict[str, Any]) -> None:
     path.write_text("\n".join(lines))
 
 
-def _plot(
-    out_dir: Path, analysis: Analysis, series: MeasuredSeries, before: np.ndarray, after: np.ndarray
-) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def _plot_residuals(path: Path, analysis: Analysis, series: MeasuredSeries) -> None:
+    """The residuals against each candidate's driver, before and after it, into ``path``."""
+    plt = _pyplot()
     names = [n for n in analysis.candidates if n in EFFECTS]
-    fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.4 * len(names)), squeeze=False)
+    height = 2.4 * len(names)  # [in]
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, height), squeeze=False)
+    # fixed margins [in] for the tick labels and axis labels: tight_layout would measure
+    # every text first, which costs more than drawing the panels
+    fig.subplots_adjust(
+        left=0.1, right=0.98, top=1.0 - 0.15 / height, bottom=0.55 / height, hspace=0.42
+    )
     for ax, name in zip(axes[:, 0], names, strict=True):
         score = analysis.candidates[name]
         s = score.series or series
@@ -305,22 +312,42 @@ def _plot(
         ax.set_xlabel(EFFECTS[name].driver)
         ax.set_ylabel("residual [-]")
         ax.legend(loc="upper right", fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out_dir / "residuals.png", dpi=110)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _plot_curves(
+    path: Path,
+    effects: Sequence[str],
+    series: MeasuredSeries,
+    before: np.ndarray,
+    after: np.ndarray,
+) -> None:
+    """The measured pairs and the curves of the base and the final model into ``path``."""
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.plot(series.creepage, series.adhesion, ".", ms=2, color="0.6", label="measured")
     order = np.argsort(series.t)
     ax.plot(series.creepage[order], before[order], "-", lw=1, label="base model")
-    label = "with " + (", ".join(analysis.effects) or "none")
+    label = "with " + (", ".join(effects) or "none")
     ax.plot(series.creepage[order], after[order], "-", lw=1, label=label)
     ax.set_xscale("symlog", linthresh=1e-3)
     ax.set_xlabel("creepage s [-]")
     ax.set_ylabel("adhesion coefficient mu [-]")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(out_dir / "curves.png", dpi=110)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _pyplot() -> Any:
+    """matplotlib's pyplot on the file-only Agg backend (imported when a plot is drawn)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
 
 
 def summary_line(analysis: Analysis, out_dir: Path) -> str:

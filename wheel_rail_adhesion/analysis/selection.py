@@ -19,10 +19,9 @@ curve in time opens branches as a late channel does.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import Executor, Future
+from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import replace
-from typing import TypeVar
 
 from wheel_rail_adhesion.analysis.delays import (
     DelaySearch,
@@ -41,6 +40,7 @@ from wheel_rail_adhesion.analysis.fit import (
 )
 from wheel_rail_adhesion.analysis.gates import earns
 from wheel_rail_adhesion.analysis.segments import find_surface_changes
+from wheel_rail_adhesion.analysis.workers import submit
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
 from wheel_rail_adhesion.errors import ConfigurationError
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
@@ -53,8 +53,6 @@ MIN_DELAY = 0.002
 DELAY_PARAMETERS = 2
 """Free delays of the sensor-delay candidate: wheel speed and brake torque (the vehicle
 speed's is pinned at 0: only relative lags are identifiable)."""
-
-T = TypeVar("T")
 
 
 def find_delays(
@@ -156,7 +154,7 @@ def _round(
     extra = DELAY_PARAMETERS if SensorDelay.name in have else 0
     remaining = [n for n in names if n not in have]
     pending = {
-        name: _submit(
+        name: submit(
             executor,
             score_candidate,
             curve,
@@ -217,14 +215,3 @@ def _delay_candidate(
     score.parameters, score.delays = dict(delays), dict(delays)
     score.effects = (*have, SensorDelay.name)
     return score
-
-
-def _submit(
-    executor: Executor | None, fn: Callable[..., T], *args: object, **kwargs: object
-) -> Future[T]:
-    """``fn(*args, **kwargs)`` on ``executor``, or here and now when there is none."""
-    if executor is not None:
-        return executor.submit(fn, *args, **kwargs)
-    done: Future[T] = Future()
-    done.set_result(fn(*args, **kwargs))
-    return done

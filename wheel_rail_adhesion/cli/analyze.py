@@ -36,9 +36,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Analyse ``args.bag``, print the summary line."""
-    from wheel_rail_adhesion.analysis.report import run_analysis, summary_line
+    """Analyse ``args.bag``, print the summary line. The workers' imports start first, so
+    that they run beside the analysis' own."""
+    from wheel_rail_adhesion.analysis.workers import start_workers
 
-    out = args.out or Path("out") / "analyze" / args.bag.name
-    print(summary_line(run_analysis(args.bag, params=args.params, law=args.law, out_dir=out), out))
+    workers = start_workers()
+    try:
+        from wheel_rail_adhesion.analysis.report import run_analysis, summary_line
+
+        out = args.out or Path("out") / "analyze" / args.bag.name
+        analysis = run_analysis(
+            args.bag, params=args.params, law=args.law, out_dir=out, workers=workers
+        )
+    finally:
+        workers.shutdown(cancel_futures=True)
+    print(summary_line(analysis, out))
     return 0

@@ -22,6 +22,7 @@ is a bug and keeps its traceback (status 1).
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import os
 import sys
@@ -109,6 +110,18 @@ def main(argv: Sequence[str] | None = None) -> int:
             _fail(str(exc) or type(exc).__name__)
     except SystemExit as exc:  # argparse's --help / errors and _fail
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+
+
+def console_script() -> int:
+    """The ``wheel-rail-adhesion`` executable (and ``python -m wheel_rail_adhesion``):
+    :func:`main`, and the process then exits without the garbage collections of the
+    interpreter's shutdown (:func:`gc.freeze`). With numpy, scipy, numba and matplotlib
+    loaded those take ~0.3 s of every command, to free memory the exit frees anyway; what
+    must happen at exit (files closed, atexit handlers, worker pools shut down) still does.
+    Not for a caller that goes on, such as a test calling :func:`main`."""
+    status = main()
+    gc.freeze()
+    return status
 
 
 def _user_paths(args: argparse.Namespace) -> list[Path]:
