@@ -140,7 +140,7 @@ def test_setup_installs_every_bundled_recording_file(setup_kwargs: dict[str, Any
 def test_setup_entry_points(setup_kwargs: dict[str, Any]) -> None:
     scripts = set(setup_kwargs["entry_points"]["console_scripts"])
     assert scripts == {
-        "wheel-rail-adhesion = wheel_rail_adhesion.cli.main:main",
+        "wheel-rail-adhesion = wheel_rail_adhesion.cli.main:console_script",
         "adhesion_estimator = wheel_rail_adhesion.ros.node:main",
         "slip_controller = wheel_rail_adhesion.ros.slip_controller:main",
         "wsp_rig = wheel_rail_adhesion.ros.rig_node:main",

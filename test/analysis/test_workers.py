@@ -35,4 +35,3 @@ def test_submit_runs_on_the_executor_or_here_and_now() -> None:
     finally:
         pool.shutdown()
     assert there != os.getpid()
-

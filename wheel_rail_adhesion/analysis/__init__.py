@@ -9,6 +9,7 @@ Modules:
     segments: changes of surface found on the residual.
     live: the analyser on a rolling window in a worker process.
     report: the analysis of a recording and its report files.
+    workers: the worker processes an analysis runs on.
 
 May import: numpy, scipy, matplotlib; :mod:`~wheel_rail_adhesion.physics`,
 :mod:`~wheel_rail_adhesion.estimation`, :mod:`~wheel_rail_adhesion.config`,
@@ -23,4 +24,5 @@ __all__ = [
     "report",
     "segments",
     "selection",
+    "workers",
 ]

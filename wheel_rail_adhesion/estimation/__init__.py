@@ -13,6 +13,7 @@ Modules:
     law_bank: a bank of law filters with model probabilities (``friction_law: auto``).
     limit_propagation: the limit's mean and spread by the unscented transform.
     trust: what the published limit may claim, checked against the data.
+    demonstrated: the adhesion the rails have shown, a bound and bracket of the peak (for trust).
     consistency: the windowed NIS test of a law filter's innovations (for trust).
     extrapolation: sigma for what the model extrapolates beyond the data (for trust).
     falling_branch: a bracketed peak's falling branch as the rails showed it (for trust).
@@ -30,6 +31,7 @@ __all__ = [
     "alignment",
     "consistency",
     "creep_curve",
+    "demonstrated",
     "estimator",
     "extrapolation",
     "falling_branch",

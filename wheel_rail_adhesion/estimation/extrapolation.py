@@ -19,7 +19,7 @@ EXTRAPOLATION_SPREAD = 0.5
 [-]: with 0.5 the 2-sigma band always reaches down to the demonstrated adhesion."""
 UNLOCATED_SPREAD = 0.3
 """Relative std of the limit while the data do not locate the peak [-]
-(:attr:`~wheel_rail_adhesion.estimation.trust.DemonstratedAdhesion.peak_unlocated`: the
+(:attr:`~wheel_rail_adhesion.estimation.demonstrated.DemonstratedAdhesion.peak_unlocated`: the
 falling branch rose past a bracketed peak): the new peak lies at a creepage below every
 one seen since, where only the model speaks, and a falling branch hardly tells how high it
 rises (cleaning during a sweep at s = 0.2: the model's limit 33 % low)."""

@@ -11,7 +11,7 @@ review, eqs. 14-15), so a change of the surface moves the adhesion at the creepa
 wheel slides at by about as much as it moves the peak.
 
 :class:`FlaggedChange` compares the median |mu| of :data:`~wheel_rail_adhesion.estimation.
-trust.DEMONSTRATION_RUN` measurements after the flag with the median over
+demonstrated.DEMONSTRATION_RUN` measurements after the flag with the median over
 :data:`BEFORE_WINDOW` before it (the detector flags a change some readings after it, so
 the readings just before the flag may already be on the new surface). Their ratio tells a
 surface that rose, fell, or stayed as it was (within :data:`CHANGE_RATIO`). The branch

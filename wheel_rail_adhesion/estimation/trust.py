@@ -9,18 +9,19 @@ published limit consistent with what the measurements themselves show:
   the creepage has not yet travelled, are model extrapolation; sigma carries them. The
   creepage counts as reached where it surely was (|s| - 2 sigma_s, three in a row), not
   where its noise scattered it.
-- Demonstrated adhesion (:class:`DemonstratedAdhesion`): the rails have transmitted
-  |mu| - 2 sigma_mu since the last change of surface, so the peak is at least that — the
-  data prove the bound. The published limit is never below it. Once the creepage has gone
-  on past the bound's creepage and the adhesion fell short of it, the data bracket the peak
-  (:attr:`DemonstratedAdhesion.bracketed`; and only if the creepage came up to the bound's
-  from below since the last change: a surface that changed while the wheel slid far past
-  its peak shows only its falling branch, whose highest point is no peak): the peak is the
-  bound's measured |mu|, known to its measurement sigma, :data:`BRACKET_SPREAD` and an
-  ageing spread (:data:`BRACKET_DRIFT` per sqrt of the time and :data:`WORK_DRIFT` per sqrt
-  of the frictional work since the surface was last seen: it may drift, and heat),
-  whatever the model says; when the falling branch later rises at a creepage no smaller
-  (by more than :data:`RECOVERY_MIN`: the surface improved, e.g. cleaned by the sliding),
+- Demonstrated adhesion (:mod:`~wheel_rail_adhesion.estimation.demonstrated`): the rails
+  have transmitted |mu| - 2 sigma_mu since the last change of surface, so the peak is at
+  least that — the data prove the bound. The published limit is never below it. Once the
+  creepage has gone on past the bound's creepage and the adhesion fell short of it, the
+  data bracket the peak (:attr:`~.demonstrated.DemonstratedAdhesion.bracketed`; and only
+  if the creepage came up to the bound's from below since the last change: a surface that
+  changed while the wheel slid far past its peak shows only its falling branch, whose
+  highest point is no peak): the peak is the bound's measured |mu|, known to its
+  measurement sigma, :data:`BRACKET_SPREAD` and an ageing spread (:data:`BRACKET_DRIFT`
+  per sqrt of the time and :data:`WORK_DRIFT` per sqrt of the frictional work since the
+  surface was last seen: it may drift, and heat), whatever the model says; when the
+  falling branch later rises at a creepage no smaller (by more than
+  :data:`~.demonstrated.RECOVERY_MIN`: the surface improved, e.g. cleaned by the sliding),
   the peak is taken to have risen by as much, and sigma carries the rise; when it
   transmits less than it did earlier at a creepage no smaller (the surface declined, e.g.
   frictional heating), the peak comes down by as much. A falling branch that is as high as
@@ -32,9 +33,10 @@ published limit consistent with what the measurements themselves show:
   creepage has come down past the new peak. Otherwise a model limit whose 2-sigma band
   does not reach the bound is refuted, and the refuted gap goes into sigma (the peak may
   lie higher still). The bound holds at the speed it was shown at (the friction depends on
-  the sliding speed, wet friction on the speed itself): it restarts when the speed leaves a
-  band of +-:data:`SPEED_BAND`, and when the rails, back at the creepage where they showed
-  it, no longer transmit it (a gradual change no detector flags: heating, returning water).
+  the sliding speed, wet friction on the speed itself): it restarts when the speed leaves
+  a band of +-:data:`~.demonstrated.SPEED_BAND`, and when the rails, back at the creepage where they
+  showed it, no longer transmit it (a gradual change no detector flags: heating, returning
+  water).
 - Innovation consistency (:mod:`~wheel_rail_adhesion.estimation.consistency`): a window
   of normalised innovations squared above the time-average NIS test's bound says the model
   does not fit; sigma is scaled by the root of the mean NIS, and comes back when the window
@@ -62,13 +64,16 @@ from collections import deque
 from dataclasses import dataclass, replace
 
 from wheel_rail_adhesion.estimation.consistency import InnovationConsistency
+from wheel_rail_adhesion.estimation.demonstrated import (
+    DEMONSTRATION_RUN,
+    DEMONSTRATION_SIGMAS,
+    DemonstratedAdhesion,
+    sure_creepage,
+)
 from wheel_rail_adhesion.estimation.extrapolation import widen_for_extrapolation
-from wheel_rail_adhesion.estimation.falling_branch import FallingBranch
 from wheel_rail_adhesion.estimation.flagged_change import FlaggedChange, Verdict
-from wheel_rail_adhesion.estimation.law_filter import CHANGE_MIN_CREEPAGE
 from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
-from wheel_rail_adhesion.physics.effects import frictional_power
 
 REFUTED_SPREAD = 0.5
 """Std of the published limit per unit of the gap by which the data refuted the model's
@@ -93,203 +98,11 @@ hundred kelvin at large creepage: Ertz & Knothe 2002). Chosen on the matrix's tu
 1 % lifts the thermal sweeps' coverage (T25 80 -> 83 %; accept part A24 85 -> 91 %) and
 puts one clean sweep past the sharpness bound (T51 4.9 -> 5.3 %); 2 % with half the time
 drift brings T25 to 98 % and three clean sweeps past it."""
-DEMONSTRATION_SIGMAS = 2.0
-"""Measurement sigmas taken off |mu| before it counts as demonstrated [-] (~98 % one-sided)."""
-DEMONSTRATION_RUN = 3
-"""Measurements in a row the demonstrated adhesion is the smallest of [-]: one glitch of
-the torque channel does not raise the bound."""
-SPEED_BAND = 0.05
-"""Relative change of the vehicle speed after which the demonstrated adhesion restarts [-]:
-a 5 % change of speed moves Polach's wet-set limit by ~1 % (B = 0.2 s/m at the peak's
-sliding speed), within the clean-case error."""
-REVISIT_BAND = 1.25
-"""Creepages within this factor of the one where the bound was shown revisit it [-]."""
-REVISIT_SHORTFALL = 0.03
-"""Relative shortfall below the bound that, at a revisited creepage, means the rails no
-longer transmit it [-]: Polach's dry and wet curves stay within ~2.5 % of their peak over
-s_opt/1.25 ... 1.25 s_opt on the bundled rig."""
-RECOVERY_MIN = 0.10
-"""Relative rise of the falling branch, at a creepage no smaller, that says the surface
-improved while the peak was bracketed [-]. Chosen on the matrix's tune part: with 3 % (the
-revisit shortfall) the noise of a clean sweep at 3x sensor noise and a torque 40 ms late
-(T07, T33) read as a rise and lifted the limit by 3-3.5 %; with 10 % no clean run moves,
-and the cleaning sweeps' coverage rises (T26 32 -> 74 %; accept part: A26, A37 likewise)."""
 EFFECT_LIFT_SPREAD = 1.0
 """Std of the published limit per unit of the relative change of the effects' friction
 scale since the data last showed the curve [-]: that change is the effect model's word
 alone (as a rise of the falling branch is the data's word alone, and sigma carries it
-whole; :meth:`DemonstratedAdhesion._track_recovery`)."""
-
-
-def sure_creepage(m: AdhesionMeasurement) -> float:
-    """|s| - 2 sigma_s [-]: the creepage the measurement surely reached, not where the
-    creepage's noise scattered it."""
-    return abs(m.creepage) - DEMONSTRATION_SIGMAS * math.sqrt(max(m.creepage_var, 0.0))
-
-
-class DemonstratedAdhesion:
-    """The largest adhesion the rails have surely transmitted since :meth:`reset` [-]: the
-    maximum over measurements of the smallest |mu| - 2 sigma_mu of the last
-    :data:`DEMONSTRATION_RUN` (a lower bound of the peak; module docstring)."""
-
-    def __init__(self) -> None:
-        self.work = 0.0  # frictional work per unit normal load so far [m]
-        self.reset()
-
-    def reset(self) -> None:
-        """Forget (a change of surface, a time jump)."""
-        self.value = 0.0
-        self.sigma = 0.0
-        self._creepage = math.nan  # |s| where the bound was shown [-]
-        self._speed = math.nan  # at which vehicle speed [m/s]
-        self._short_run = 0  # revisits in a row that fell short of the bound
-        self.bracketed = False  # the adhesion fell short of the bound beyond its creepage
-        self._risen_beyond = False  # the bound was raised beyond a bracketed peak's creepage
-        self.shown_at = math.nan  # when the rails last showed the bound [s]
-        self.shown_work = math.nan  # the frictional work done by then [m]
-        self.stamp = math.nan  # the newest measurement's [s]
-        self._lowest_creepage = math.inf  # smallest |s| since the reset [-]
-        self.restart_tracking()
-        self._recent: deque[tuple[float, float]] = deque(maxlen=DEMONSTRATION_RUN)
-
-    @property
-    def peak_unlocated(self) -> bool:
-        """The falling branch rose above a bracketed peak (the surface improved while the
-        wheel slid, e.g. cleaned), and the creepage has not come down past the new peak
-        since (below the new bound's creepage, with the rails surely short of the bound:
-        a falling branch that is flat at large sliding speeds stays as high): the new peak
-        lies at a creepage below every one seen on the new surface, higher than the bound
-        by an amount the data do not tell."""
-        return self._risen_beyond
-
-    @property
-    def falling_from(self) -> float:
-        """|s| beyond which the bound's falling branch lies [-]: the bound's creepage out
-        of its revisit band (NaN before any bound)."""
-        return self._creepage * REVISIT_BAND
-
-    def beyond_bound(self, s: float) -> bool:
-        """Whether creepage ``s`` [-] lies on the bound's falling branch."""
-        return s > self.falling_from
-
-    def restart_tracking(self) -> None:
-        """Forget the falling branch's rise and decline seen so far (a reset, a new bound,
-        a flagged change that may have moved the whole branch)."""
-        self.recovery = 1.0  # factor the surface has risen by while bracketed [-]
-        self.decline = 1.0  # factor the surface has fallen by while bracketed [-]
-        self._floor = math.inf  # lowest |mu| + 2 sigma beyond the bound's creepage [-]
-        self._floor_creepage = math.inf  # at which |s| [-]
-        self._falling = FallingBranch()
-
-    def rise(self, factor: float, s: float) -> None:
-        """The surface rose by ``factor`` [-], as the falling branch across a flagged
-        change showed at creepage ``s`` [-]
-        (:mod:`~wheel_rail_adhesion.estimation.flagged_change`): a bracketed peak rises by
-        as much; the new surface has been seen from ``s`` on only, so a bound it shows
-        beyond the old peak is bracketed only once the creepage came up to it from below."""
-        self._lowest_creepage = s
-        if self.bracketed:
-            self.recovery = max(self.recovery, factor)
-
-    def _track_decline(self, s: float, stamp: float) -> None:
-        """While bracketed: whether the falling branch is as high as it was
-        (:mod:`~wheel_rail_adhesion.estimation.falling_branch`). When the last
-        :data:`DEMONSTRATION_RUN` measurements' |mu| + 2 sigma all fall short of the
-        reference, the surface has declined since the reference by at least their ratio
-        (frictional heating: Polach's curve scales with the friction f far from the origin,
-        at the peak and beyond alike, as in :meth:`_track_recovery`); when they reach it,
-        it is as it was then. Either way the surface is known as well as it was at the
-        reference: the decline composes with the reference's, and the bracket's age is
-        the reference's."""
-        ref = self._falling.reference(s, stamp)
-        if ref is not None and len(self._recent) == DEMONSTRATION_RUN:
-            upper = max(lo + 2.0 * DEMONSTRATION_SIGMAS * sd for lo, sd in self._recent)
-            self.decline = ref.decline * min(upper / ref.lower, 1.0)
-            self.shown_at = max(self.shown_at, stamp - ref.age)
-            self.shown_work = max(self.shown_work, self.work - ref.work_age)
-        self._falling.record(
-            s, stamp, self._recent[-1][0], self.decline, self.age_at(stamp), self.work_age()
-        )
-
-    def age_at(self, stamp: float) -> float:
-        """Time from when the rails last showed the surface as the bracket holds it to
-        ``stamp`` [s]."""
-        return max(stamp - self.shown_at, 0.0)
-
-    def work_age(self) -> float:
-        """Frictional work per unit normal load since the surface was shown [m]."""
-        age = self.work - self.shown_work
-        return age if age > 0.0 else 0.0  # also before any bound (NaN)
-
-    def _add_work(self, m: AdhesionMeasurement) -> None:
-        """Work per unit normal load since the last measurement: frictional power / Q * dt
-        [m] (:func:`~wheel_rail_adhesion.physics.effects.frictional_power`; dt <= 1 s)."""
-        dt = m.stamp - self.stamp
-        if dt > 0.0:
-            power = frictional_power(m.adhesion, 1.0, m.creepage, m.vehicle_speed)
-            self.work += float(power) * min(dt, 1.0)
-
-    def _mark_shown(self, stamp: float) -> None:
-        """The rails showed the surface at ``stamp`` [s]: both ages restart."""
-        self.shown_at, self.shown_work = stamp, self.work
-
-    def _track_recovery(self, s: float, mu: float, sigma: float) -> None:
-        """While bracketed: the falling branch's lowest point, and by how much the rails
-        later transmit more at a creepage no smaller (a stationary curve falls there:
-        the surface improved, e.g. cleaned by the sliding). The peak is taken to have
-        risen by as much: Polach's mu = (2 f/pi)(k_A eps/(1 + (k_A eps)^2) + arctan(k_S eps))
-        (Polach 2005; the review, eqs. 14-15) scales with the friction f where eps is large,
-        at the peak and beyond it alike."""
-        if mu + DEMONSTRATION_SIGMAS * sigma < self._floor:
-            self._floor, self._floor_creepage = mu + DEMONSTRATION_SIGMAS * sigma, s
-        elif s >= self._floor_creepage and len(self._recent) == DEMONSTRATION_RUN:
-            risen = min(self._recent)[0] / self._floor
-            if risen > 1.0 + RECOVERY_MIN:
-                self.recovery = max(self.recovery, risen)
-
-    def add(self, m: AdhesionMeasurement) -> None:
-        """Take one measurement."""
-        if not abs(m.vehicle_speed - self._speed) <= SPEED_BAND * abs(self._speed):
-            self.reset()  # another speed (or the first measurement): another limit
-            self._speed = m.vehicle_speed
-        sigma = math.sqrt(max(m.adhesion_var, 0.0))
-        s = abs(m.creepage)
-        self._add_work(m)
-        self._lowest_creepage = min(self._lowest_creepage, s)
-        surely_short = abs(m.adhesion) + 2.0 * DEMONSTRATION_SIGMAS * sigma < self.value
-        if s * REVISIT_BAND < self._creepage and surely_short:
-            self._risen_beyond = False  # down past the new peak: the rails fell short of it
-        if self._creepage / REVISIT_BAND <= s <= self._creepage * REVISIT_BAND:
-            short = abs(m.adhesion) + DEMONSTRATION_SIGMAS * sigma
-            short_of_bound = short < (1.0 - REVISIT_SHORTFALL) * self.value
-            self._short_run = self._short_run + 1 if short_of_bound else 0
-            if not short_of_bound:
-                self._mark_shown(m.stamp)  # shown again
-            if self._short_run >= DEMONSTRATION_RUN:  # the rails no longer transmit it
-                speed = self._speed
-                self.reset()
-                self._speed = speed
-        elif (
-            sure_creepage(m) > self.falling_from  # not the creepage's noise
-            and self._creepage >= CHANGE_MIN_CREEPAGE  # below it no curve has its peak
-            and self._lowest_creepage * REVISIT_BAND <= self._creepage  # came up to it
-            and abs(m.adhesion) < self.value
-        ):
-            self.bracketed = True
-        self._recent.append((abs(m.adhesion) - DEMONSTRATION_SIGMAS * sigma, sigma))
-        if self.bracketed and self.beyond_bound(s):
-            self._track_recovery(s, abs(m.adhesion), sigma)
-            self._track_decline(s, m.stamp)
-        if len(self._recent) == DEMONSTRATION_RUN:
-            shown, shown_sigma = min(self._recent)
-            if shown > self.value:
-                beyond = self.bracketed and self.beyond_bound(s)
-                self._risen_beyond = self._risen_beyond or beyond
-                self.value, self.sigma, self._creepage = shown, shown_sigma, s
-                self.bracketed = False
-                self._mark_shown(m.stamp)
-                self.restart_tracking()
-        self.stamp = m.stamp
+whole; :meth:`~.demonstrated.DemonstratedAdhesion._track_recovery`)."""
 
 
 @dataclass(frozen=True, slots=True)
