@@ -24,6 +24,7 @@ from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
     EFFECT_LIFT_SPREAD,
+    RECOVERY_SPREAD,
     WORK_DRIFT,
     LimitGuard,
     trusted_limit,
@@ -64,8 +65,9 @@ def test_a_peak_is_bracketed_only_when_the_creepage_came_up_through_it() -> None
 
 def test_a_falling_branch_that_rises_again_lifts_the_bracketed_peak() -> None:
     """Past a bracketed peak the rails transmit 25 % more at the same creepage (the
-    sliding cleaned the surface): the peak is lifted by as much and sigma carries it; a
-    rise within RECOVERY_MIN (noise, a lagging channel) changes nothing."""
+    sliding cleaned the surface): the peak is lifted by as much and sigma carries
+    RECOVERY_SPREAD times the rise (the peak may have risen more than the branch); a rise
+    within RECOVERY_MIN (noise, a lagging channel) changes nothing."""
     lim = LimitEstimate(0.28, 0.01, 0.01, 0.001)
     consistency = InnovationConsistency(GATE)
     for rise, lifted in ((1.25, True), (1.0 + 0.5 * RECOVERY_MIN, False)):
@@ -79,7 +81,9 @@ def test_a_falling_branch_that_rises_again_lifts_the_bracketed_peak() -> None:
         if lifted:
             assert d.recovery == pytest.approx(rise, rel=0.05)
             assert after.adhesion_limit == pytest.approx(rise * before.adhesion_limit, rel=0.05)
-            assert after.adhesion_limit_std >= (rise - 1.0) * before.adhesion_limit
+            spread = RECOVERY_SPREAD * (d.recovery - 1.0) * after.adhesion_limit
+            assert after.adhesion_limit_std >= spread
+            assert after.adhesion_limit_std**2 - spread**2 < before.adhesion_limit_std**2 * 1.5
         else:
             assert d.recovery == 1.0
             assert after.adhesion_limit == before.adhesion_limit

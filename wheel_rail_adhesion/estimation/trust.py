@@ -22,21 +22,22 @@ published limit consistent with what the measurements themselves show:
   surface was last seen: it may drift, and heat), whatever the model says; when the
   falling branch later rises at a creepage no smaller (by more than
   :data:`~.demonstrated.RECOVERY_MIN`: the surface improved, e.g. cleaned by the sliding),
-  the peak is taken to have risen by as much, and sigma carries the rise; when it
-  transmits less than it did earlier at a creepage no smaller (the surface declined, e.g.
-  frictional heating), the peak comes down by as much. A falling branch that is as high as
-  it was confirms the surface as it was then: the ageing spread restarts from the age it
-  had at that earlier time, so a stretch of creepage seen only once still counts. When the
-  falling branch rises above the bracketed peak itself, the bound follows it, but the new
-  surface's peak lies at a creepage not seen since: sigma carries the unlocated spread
+  the peak is taken to have risen by as much, and sigma carries twice the rise (the peak
+  may have risen more: :data:`RECOVERY_SPREAD`); when it transmits less than it did
+  earlier at a creepage no smaller (the surface declined, e.g. frictional heating), the
+  peak comes down by as much. A falling branch that is as high as it was confirms the
+  surface as it was then: the ageing spread restarts from the age it had at that earlier
+  time, so a stretch of creepage seen only once still counts. When the falling branch
+  rises above the bracketed peak itself, the bound follows it, but the new surface's peak
+  lies at a creepage not seen since: sigma carries the unlocated spread
   (:data:`~wheel_rail_adhesion.estimation.extrapolation.UNLOCATED_SPREAD`) until the
   creepage has come down past the new peak. Otherwise a model limit whose 2-sigma band
   does not reach the bound is refuted, and the refuted gap goes into sigma (the peak may
   lie higher still). The bound holds at the speed it was shown at (the friction depends on
   the sliding speed, wet friction on the speed itself): it restarts when the speed leaves
-  a band of +-:data:`~.demonstrated.SPEED_BAND`, and when the rails, back at the creepage where they
-  showed it, no longer transmit it (a gradual change no detector flags: heating, returning
-  water).
+  a band of +-:data:`~.demonstrated.SPEED_BAND`, and when the rails, back at the creepage
+  where they showed it, no longer transmit it (a gradual change no detector flags:
+  heating, returning water).
 - Innovation consistency (:mod:`~wheel_rail_adhesion.estimation.consistency`): a window
   of normalised innovations squared above the time-average NIS test's bound says the model
   does not fit; sigma is scaled by the root of the mean NIS, and comes back when the window
@@ -98,11 +99,19 @@ hundred kelvin at large creepage: Ertz & Knothe 2002). Chosen on the matrix's tu
 1 % lifts the thermal sweeps' coverage (T25 80 -> 83 %; accept part A24 85 -> 91 %) and
 puts one clean sweep past the sharpness bound (T51 4.9 -> 5.3 %); 2 % with half the time
 drift brings T25 to 98 % and three clean sweeps past it."""
+RECOVERY_SPREAD = 2.0
+"""Relative std of a bracketed peak per unit of the relative rise of its falling branch
+[-] (:meth:`~.demonstrated.DemonstratedAdhesion._track_recovery`). The peak is taken to have
+risen as the branch did, which holds where the whole curve scales with the friction (a
+cleaned surface); where the surface's falling friction changes too, the peak rises more:
+between Polach's (2005) wet and dry sets on the rig's contact the peak rises by x1.78 and
+the branch at s = 0.05-0.3 by x1.28-1.83, up to 2.4 times less in log terms. Chosen on the
+matrix's tune part: 1.5 leaves the wet-to-dry sweep T19 at 60 % coverage, 2 brings it to
+99 % (accept part: A18 68 -> 99.6 %); no other run changes."""
 EFFECT_LIFT_SPREAD = 1.0
 """Std of the published limit per unit of the relative change of the effects' friction
 scale since the data last showed the curve [-]: that change is the effect model's word
-alone (as a rise of the falling branch is the data's word alone, and sigma carries it
-whole; :meth:`~.demonstrated.DemonstratedAdhesion._track_recovery`)."""
+alone (as a rise of the falling branch is the data's word alone: :data:`RECOVERY_SPREAD`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -132,7 +141,7 @@ def trusted_limit(
             BRACKET_SPREAD**2
             + BRACKET_DRIFT**2 * demonstrated.age_at(demonstrated.stamp)
             + WORK_DRIFT**2 * demonstrated.work_age()
-            + (recovery - 1.0) ** 2
+            + (RECOVERY_SPREAD * (recovery - 1.0)) ** 2
             + (1.0 - decline) ** 2
         )
         spread = math.hypot(DEMONSTRATION_SIGMAS * demonstrated.sigma, relative * peak)
