@@ -325,3 +325,33 @@ def test_model_mismatch_is_a_warning_on_diagnostics_and_reads_back() -> None:
     (status,) = diag.status
     assert status.level == 1  # WARN
     assert status.message.startswith("model mismatch")
+
+
+def test_a_surface_seen_to_rise_ages_what_the_rails_show_at_the_rate_it_moved() -> None:
+    """A bracketed peak superseded, 4 s after the rails last showed it, by a bound 20 %
+    higher at the peak's creepage (the sliding cleaned the surface): the surface moved at
+    ln(1.2)/4 s, and the bound shown then ages at that rate in sigma (a surface at rest
+    may return as fast); a rise within RECOVERY_MIN is no drift."""
+    lim = LimitEstimate(0.2, 0.005, 0.01, 0.001)  # the model below the bound
+    consistency = InnovationConsistency(GATE)
+    for rise, moved in ((1.2, True), (1.0 + 0.5 * RECOVERY_MIN, False)):
+        d = DemonstratedAdhesion()
+        _sweep(d, np.linspace(0.001, 0.3, 200))
+        assert d.bracketed and d.drift_rate == 0.0
+        peak, t = d.value, d.shown_at + 4.0
+        for i in range(5):  # back at the peak's creepage, the rails transmit ``rise`` more
+            d.add(measurement(t + 0.02 * i, 0.01, rise * 0.3))
+        if not moved:
+            assert d.drift_rate == 0.0
+            continue
+        shown = rise * 0.3 - 2.0 * SIGMA_MU  # the third of the run replaced the peak
+        assert d.drift_rate == pytest.approx(math.log(shown / peak) / 4.04, rel=1e-9)
+        d.add(measurement(t + 3.0, 1e-4, 0.003))  # released: 3 s at rest since then
+        age = d.age_at(d.stamp)
+        assert age == pytest.approx(3.0, abs=0.1)
+        aged = trusted_limit(lim, d, consistency).limit
+        rate, d.drift_rate = d.drift_rate, 0.0
+        fresh = trusted_limit(lim, d, consistency).limit
+        assert aged.adhesion_limit == fresh.adhesion_limit == pytest.approx(d.value)
+        extra = aged.adhesion_limit_std**2 - fresh.adhesion_limit_std**2
+        assert extra == pytest.approx((d.value * rate * age) ** 2, rel=1e-6)

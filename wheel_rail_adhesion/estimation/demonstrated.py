@@ -69,6 +69,8 @@ class DemonstratedAdhesion:
         self.shown_at = math.nan  # when the rails last showed the bound [s]
         self.shown_work = math.nan  # the frictional work done by then [m]
         self.stamp = math.nan  # the newest measurement's [s]
+        self.drift_rate = 0.0  # relative rate the surface has been seen to move at [1/s]
+        self._rise_from: tuple[float, float] | None = None  # (peak, when shown) risen from
         self._lowest_creepage = math.inf  # smallest |s| since the reset [-]
         self.restart_tracking()
         self._recent: deque[tuple[float, float]] = deque(maxlen=DEMONSTRATION_RUN)
@@ -150,6 +152,18 @@ class DemonstratedAdhesion:
             power = frictional_power(m.adhesion, 1.0, m.creepage, m.vehicle_speed)
             self.work += float(power) * min(dt, 1.0)
 
+    def _note_drift(self, shown: float, stamp: float) -> None:
+        """A bound ``shown`` [-] at ``stamp`` [s] above the peak bracketed before it: the
+        surface has risen since the rails showed that peak, at a relative rate that the
+        ageing of what they show from now on carries (:attr:`drift_rate`): a surface the
+        sliding cleans may return as fast once it rests (re-contamination: Voltr & Lata
+        2015)."""
+        assert self._rise_from is not None
+        peak, shown_at = self._rise_from
+        elapsed = stamp - shown_at
+        if elapsed > 0.0 and shown > (1.0 + RECOVERY_MIN) * peak:  # not a bracket's noise
+            self.drift_rate = max(self.drift_rate, math.log(shown / peak) / elapsed)
+
     def _mark_shown(self, stamp: float) -> None:
         """The rails showed the surface at ``stamp`` [s]: both ages restart."""
         self.shown_at, self.shown_work = stamp, self.work
@@ -184,7 +198,10 @@ class DemonstratedAdhesion:
             short = abs(m.adhesion) + DEMONSTRATION_SIGMAS * sigma
             short_of_bound = short < (1.0 - REVISIT_SHORTFALL) * self.value
             self._short_run = self._short_run + 1 if short_of_bound else 0
-            if not short_of_bound:
+            risen = (
+                abs(m.adhesion) - DEMONSTRATION_SIGMAS * sigma > (1.0 + RECOVERY_MIN) * self.value
+            )  # not as it was: a surface risen since (a new bound follows)
+            if not short_of_bound and not risen:
                 self._mark_shown(m.stamp)  # shown again
             if self._short_run >= DEMONSTRATION_RUN:  # the rails no longer transmit it
                 speed = self._speed
@@ -197,6 +214,7 @@ class DemonstratedAdhesion:
             and abs(m.adhesion) < self.value
         ):
             self.bracketed = True
+            self._rise_from = None
         self._recent.append((abs(m.adhesion) - DEMONSTRATION_SIGMAS * sigma, sigma))
         if self.bracketed and self.beyond_bound(s):
             self._track_recovery(s, abs(m.adhesion), sigma)
@@ -204,6 +222,10 @@ class DemonstratedAdhesion:
         if len(self._recent) == DEMONSTRATION_RUN:
             shown, shown_sigma = min(self._recent)
             if shown > self.value:
+                if self.bracketed:
+                    self._rise_from = (self.value, self.shown_at)
+                if self._rise_from is not None:
+                    self._note_drift(shown, m.stamp)
                 beyond = self.bracketed and self.beyond_bound(s)
                 self._risen_beyond = self._risen_beyond or beyond
                 self.value, self.sigma, self._creepage = shown, shown_sigma, s

@@ -31,13 +31,17 @@ published limit consistent with what the measurements themselves show:
   rises above the bracketed peak itself, the bound follows it, but the new surface's peak
   lies at a creepage not seen since: sigma carries the unlocated spread
   (:data:`~wheel_rail_adhesion.estimation.extrapolation.UNLOCATED_SPREAD`) until the
-  creepage has come down past the new peak. Otherwise a model limit whose 2-sigma band
-  does not reach the bound is refuted, and the refuted gap goes into sigma (the peak may
-  lie higher still). The bound holds at the speed it was shown at (the friction depends on
-  the sliding speed, wet friction on the speed itself): it restarts when the speed leaves
-  a band of +-:data:`~.demonstrated.SPEED_BAND`, and when the rails, back at the creepage
-  where they showed it, no longer transmit it (a gradual change no detector flags:
-  heating, returning water).
+  creepage has come down past the new peak. A surface seen to rise so (a bound above a
+  bracketed peak, by more than :data:`~.demonstrated.RECOVERY_MIN`) has moved at a rate;
+  the bound or bracket shown from then on ages at that rate too
+  (:attr:`~.demonstrated.DemonstratedAdhesion.drift_rate`: a cleaned surface at rest may
+  return as fast). Otherwise a model limit whose 2-sigma band does not reach the bound is
+  refuted, and the refuted gap goes into sigma (the peak may lie higher still). The bound
+  holds at the speed it was shown at (the friction depends on the sliding speed, wet
+  friction on the speed itself): it restarts when the speed leaves a band of
+  +-:data:`~.demonstrated.SPEED_BAND`, and when the rails, back at the creepage where they
+  showed it, no longer transmit it (a gradual change no detector flags: heating, returning
+  water).
 - Innovation consistency (:mod:`~wheel_rail_adhesion.estimation.consistency`): a window
   of normalised innovations squared above the time-average NIS test's bound says the model
   does not fit; sigma is scaled by the root of the mean NIS, and comes back when the window
@@ -143,6 +147,7 @@ def trusted_limit(
             + WORK_DRIFT**2 * demonstrated.work_age()
             + (RECOVERY_SPREAD * (recovery - 1.0)) ** 2
             + (1.0 - decline) ** 2
+            + (demonstrated.drift_rate * demonstrated.age_at(demonstrated.stamp)) ** 2
         )
         spread = math.hypot(DEMONSTRATION_SIGMAS * demonstrated.sigma, relative * peak)
         out = LimitEstimate(
@@ -157,7 +162,10 @@ def trusted_limit(
     if gap > 0.0:
         value = bound
         spread = REFUTED_SPREAD * gap if refuted else 0.0
-        std = math.sqrt(std**2 + spread**2 + (DEMONSTRATION_SIGMAS * demonstrated.sigma) ** 2)
+        aged = bound * demonstrated.drift_rate * demonstrated.age_at(demonstrated.stamp)
+        std = math.sqrt(
+            std**2 + spread**2 + aged**2 + (DEMONSTRATION_SIGMAS * demonstrated.sigma) ** 2
+        )
     out = LimitEstimate(sign * value, std, lim.optimal_creepage, lim.optimal_creepage_std)
     return TrustedLimit(out, refuted or consistency.mismatch)
 
