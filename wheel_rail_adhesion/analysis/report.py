@@ -296,8 +296,8 @@ def _plot_residuals(path: Path, analysis: Analysis, series: MeasuredSeries) -> N
     names = [n for n in analysis.candidates if n in EFFECTS]
     height = 2.4 * len(names)  # [in]
     fig, axes = plt.subplots(len(names), 1, figsize=(8, height), squeeze=False)
-    # fixed margins [in] for the tick labels and axis labels: tight_layout would measure
-    # every text first, which costs more than drawing the panels
+    # margins of 0.15 in above and 0.55 in below for the tick and axis labels, fixed:
+    # tight_layout would measure every text first, which costs more than the panels
     fig.subplots_adjust(
         left=0.1, right=0.98, top=1.0 - 0.15 / height, bottom=0.55 / height, hspace=0.42
     )
