@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+from wheel_rail_adhesion.estimation.demonstrated import REVISIT_BAND
 from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
 
 EXTRAPOLATION_SPREAD = 0.5
@@ -26,6 +27,16 @@ rises (cleaning during a sweep at s = 0.2: the model's limit 33 % low)."""
 CREEPAGE_REACH_SPREAD = 0.15
 """Relative std of the limit while the creepage has not reached s_opt at all [-]; it
 shrinks linearly to 0 as the largest creepage seen approaches s_opt."""
+UNCONFIRMED_REACH = 0.2
+"""Share of the way to s_opt counted as not travelled [-] while the data end at the
+model's peak (the largest creepage seen within :data:`REVISIT_BAND` of s_opt) and no fall
+has bracketed it: a curve that saturates at the data's end fits a slip controller's
+readings as well as one still rising, so the peak's place there is the model's word alone.
+Chosen on the matrix's tune part: the noisy dry-to-wet slip control T15, whose model put
+s_opt at the controlled creepage (sigma 0.5 % on a 2.7 % error), 79 -> 98 % coverage, and
+the wet-to-dry slip control T21's median sigma 5.00 -> 5.05 % of the limit (over the 5 %
+bound); no run on the accept part changes, and nothing beyond the revisit band (there the data went
+past the model's peak, and 0.2 everywhere cost three clean runs their error/sigma spread)."""
 
 
 def widen_for_extrapolation(
@@ -36,10 +47,13 @@ def widen_for_extrapolation(
     to s_opt the creepage (largest |s| seen, ``peak_creepage_seen`` [-]) has not yet
     travelled. The data bound the peak from below; beyond, only the model speaks, and with
     few points on the lower branch the filter's covariance alone claims more than the data
-    hold. ``unlocated``: the data do not locate the peak (:data:`UNLOCATED_SPREAD`)."""
+    hold (and where the data end at the model's peak, they do not confirm it there:
+    :data:`UNCONFIRMED_REACH`). ``unlocated``: the data do not locate the peak
+    (:data:`UNLOCATED_SPREAD`). Trust publishes this where no fall has bracketed the peak."""
     gap = max(abs(lim.adhesion_limit) - demonstrated, 0.0)
     s_opt = max(abs(lim.optimal_creepage), 1e-9)
-    reach = min(max(1.0 - peak_creepage_seen / s_opt, 0.0), 1.0)
+    at_peak = peak_creepage_seen <= REVISIT_BAND * s_opt  # the data end at the model's peak
+    reach = min(max(1.0 - peak_creepage_seen / s_opt, UNCONFIRMED_REACH if at_peak else 0.0), 1.0)
     std = math.sqrt(
         lim.adhesion_limit_std**2
         + (EXTRAPOLATION_SPREAD * gap) ** 2
