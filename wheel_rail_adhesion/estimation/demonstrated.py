@@ -152,14 +152,13 @@ class DemonstratedAdhesion:
             power = frictional_power(m.adhesion, 1.0, m.creepage, m.vehicle_speed)
             self.work += float(power) * min(dt, 1.0)
 
-    def _note_drift(self, shown: float, stamp: float) -> None:
-        """A bound ``shown`` [-] at ``stamp`` [s] above the peak bracketed before it: the
-        surface has risen since the rails showed that peak, at a relative rate that the
-        ageing of what they show from now on carries (:attr:`drift_rate`): a surface the
-        sliding cleans may return as fast once it rests (re-contamination: Voltr & Lata
-        2015)."""
-        assert self._rise_from is not None
-        peak, shown_at = self._rise_from
+    def _note_drift(self, rise_from: tuple[float, float], shown: float, stamp: float) -> None:
+        """A bound ``shown`` [-] at ``stamp`` [s] above the peak bracketed before it
+        (``rise_from``: that peak [-] and when the rails last showed it [s]): the surface
+        has risen since, at a relative rate that the ageing of what they show from now on
+        carries (:attr:`drift_rate`): a surface the sliding cleans may return as fast once
+        it rests (re-contamination: Voltr & Lata 2015)."""
+        peak, shown_at = rise_from
         elapsed = stamp - shown_at
         if elapsed > 0.0 and shown > (1.0 + RECOVERY_MIN) * peak:  # not a bracket's noise
             self.drift_rate = max(self.drift_rate, math.log(shown / peak) / elapsed)
@@ -225,7 +224,7 @@ class DemonstratedAdhesion:
                 if self.bracketed:
                     self._rise_from = (self.value, self.shown_at)
                 if self._rise_from is not None:
-                    self._note_drift(shown, m.stamp)
+                    self._note_drift(self._rise_from, shown, m.stamp)
                 beyond = self.bracketed and self.beyond_bound(s)
                 self._risen_beyond = self._risen_beyond or beyond
                 self.value, self.sigma, self._creepage = shown, shown_sigma, s

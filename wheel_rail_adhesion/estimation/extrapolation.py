@@ -4,8 +4,9 @@ The law filters' covariance speaks for the curve family; where the data stop sho
 peak it claims more than they hold (with few points on the rising branch, the filter's
 covariance alone is an extrapolation's). :func:`widen_for_extrapolation` adds what the
 data do not show: the part of the limit above the adhesion the rails have demonstrated,
-the share of the way to s_opt the creepage has not travelled, and a peak the data do not
-locate (:mod:`~wheel_rail_adhesion.estimation.trust`).
+the share of the way to s_opt the creepage has not travelled (some of it still where the
+data end at the model's own peak, which they do not confirm there), and a peak the data do
+not locate (:mod:`~wheel_rail_adhesion.estimation.trust`).
 """
 
 from __future__ import annotations
@@ -28,15 +29,16 @@ CREEPAGE_REACH_SPREAD = 0.15
 """Relative std of the limit while the creepage has not reached s_opt at all [-]; it
 shrinks linearly to 0 as the largest creepage seen approaches s_opt."""
 UNCONFIRMED_REACH = 0.2
-"""Share of the way to s_opt counted as not travelled [-] while the data end at the
-model's peak (the largest creepage seen within :data:`REVISIT_BAND` of s_opt) and no fall
-has bracketed it: a curve that saturates at the data's end fits a slip controller's
-readings as well as one still rising, so the peak's place there is the model's word alone.
-Chosen on the matrix's tune part: the noisy dry-to-wet slip control T15, whose model put
-s_opt at the controlled creepage (sigma 0.5 % on a 2.7 % error), 79 -> 98 % coverage, and
-the wet-to-dry slip control T21's median sigma 5.00 -> 5.05 % of the limit (over the 5 %
-bound); no run on the accept part changes, and nothing beyond the revisit band (there the data went
-past the model's peak, and 0.2 everywhere cost three clean runs their error/sigma spread)."""
+"""Share of the way to s_opt counted as not travelled [-] while the data end at the model's
+peak (the largest creepage seen within :data:`REVISIT_BAND` of s_opt) and no fall has
+bracketed it: a curve that saturates at the data's end fits a slip controller's readings
+as well as one still rising, so the peak's place there is the model's word alone. Chosen
+on the matrix's tune part: the noisy dry-to-wet slip control T15, whose model put s_opt at
+the controlled creepage (sigma 0.5 % on a 2.7 % error), 79 -> 98 % coverage, and the
+wet-to-dry slip control T21's median sigma 5.00 -> 5.05 % of the limit (over the 5 %
+bound); no run on the accept part changes, and nothing beyond the revisit band (there the
+data went past the model's peak, and 0.2 everywhere cost three clean runs their
+error/sigma spread)."""
 
 
 def widen_for_extrapolation(
