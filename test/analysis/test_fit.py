@@ -13,9 +13,9 @@ from wheel_rail_adhesion.analysis.fit import (
     CreepModel,
     fit_model,
     measure,
-    score_candidate,
 )
 from wheel_rail_adhesion.analysis.gates import choose_effect
+from wheel_rail_adhesion.analysis.scoring import score_candidate
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.physics.contact import ContactPatch
 from wheel_rail_adhesion.physics.effects import EFFECTS

@@ -3,6 +3,7 @@ and after (``wheel-rail-adhesion analyze``), and its live form on a rolling wind
 
 Modules:
     fit: the base model's residual, candidate effects, cross-validation and BIC.
+    scoring: a candidate's fits and cross-validation, as tasks for a pool.
     gates: what an effect must pass to join the model.
     selection: forward selection of effects, stamping delays among them.
     delays: per-channel stamping delays from the recording alone.
@@ -22,6 +23,7 @@ __all__ = [
     "gates",
     "live",
     "report",
+    "scoring",
     "segments",
     "selection",
     "workers",

@@ -234,8 +234,15 @@ class CreepModel:
     ) -> Array:
         """Least-squares parameters on the measurements selected by ``mask`` (and
         settled: :attr:`MeasuredSeries.settled`)."""
-        used = series.settled if mask is None else mask & series.settled
         starts = self.starts(series, warm) if start is None else [start]
+        return min((self.fit_from(series, z0, mask) for z0 in starts), key=lambda r: r[1])[0]
+
+    def fit_from(
+        self, series: MeasuredSeries, z0: Array, mask: NDArray[np.bool_] | None = None
+    ) -> tuple[Array, float]:
+        """(least-squares parameters, final cost) from the start ``z0``, on the settled
+        measurements selected by ``mask``: one start of :meth:`fit`, a task of its own."""
+        used = series.settled if mask is None else mask & series.settled
 
         def residual(z: Array) -> Array:
             return (self.predict(z, series) - series.adhesion)[used]
@@ -243,13 +250,10 @@ class CreepModel:
         def jacobian(z: Array) -> Array:
             return self.jacobian(z, series)[used]
 
-        results = [
-            least_squares(
-                residual, z0, jac=jacobian, method="trf", x_scale=1.0, ftol=FIT_FTOL, max_nfev=400
-            )
-            for z0 in starts
-        ]
-        return min(results, key=lambda r: r.cost).x
+        result = least_squares(
+            residual, z0, jac=jacobian, method="trf", x_scale=1.0, ftol=FIT_FTOL, max_nfev=400
+        )
+        return result.x, float(result.cost)
 
     def jacobian(self, z: Array, series: MeasuredSeries) -> Array:
         """d mu / d z at every measurement of ``series``, (n, len(z)): forward differences
@@ -318,34 +322,19 @@ def fit_model(
 ) -> Fit:
     """Fit on all data and report in-sample RMSE and BIC (``extra_parameters``: fitted
     outside the least squares, e.g. delays)."""
-    z = model.fit(series, warm=warm)
+    return finish_fit(model, series, name, model.fit(series, warm=warm), extra_parameters)
+
+
+def finish_fit(
+    model: CreepModel, series: MeasuredSeries, name: str, z: Array, extra_parameters: int = 0
+) -> Fit:
+    """The :class:`Fit` of ``model`` at its fitted parameters ``z``: in-sample RMSE and BIC."""
     pred = model.predict(z, series)
     r = (pred - series.adhesion)[series.settled]
     law, eff = model.split(z)
     k = model.n_parameters + extra_parameters
     rmse = float(np.sqrt(np.mean(r * r)))
     return Fit(name, law[0], eff, pred, rmse, _bic(r, k), k, tuple(law))
-
-
-def blocked_cv_rmse(
-    model: CreepModel, series: MeasuredSeries, start: Array, folds: int = CV_FOLDS
-) -> float:
-    """Held-out RMSE [-]: each contiguous block predicted by a fit on the others. With
-    several surface segments, fold k holds out the k-th block of every segment (each
-    segment's law keeps data to be fitted on)."""
-    segment = series.segment
-    fold = np.empty(len(series), int)
-    for k in range(series.n_segments):
-        idx = np.flatnonzero(segment == k)
-        fold[idx] = np.minimum((np.arange(idx.size) * folds) // max(idx.size, 1), folds - 1)
-    settled = series.settled
-    squared = 0.0
-    for f in range(folds):
-        held = fold == f
-        z = model.fit(series, mask=~held, start=start)
-        r = (model.predict(z, series) - series.adhesion)[held & settled]
-        squared += float(r @ r)
-    return math.sqrt(squared / max(int(settled.sum()), 1))
 
 
 @dataclass
@@ -396,29 +385,3 @@ class Analysis:
         model = CreepModel(self.curve, n_segments=series.n_segments)
         z = np.concatenate(self.base.fit.segment_law_u or (self.base.fit.law_u,))
         return model.predict(z, series)
-
-
-def score_candidate(
-    curve: CreepCurve,
-    series: MeasuredSeries,
-    effect: Effect | Sequence[Effect] | None,
-    name: str,
-    *,
-    warm: Mapping[str, float] | None = None,
-    extra_parameters: int = 0,
-) -> CandidateScore:
-    """Fit ``effect`` (or several, the last one new) with the law per segment, and its
-    held-out error."""
-    model = CreepModel(curve, effect, n_segments=series.n_segments)
-    fit = fit_model(model, series, name, warm, extra_parameters)
-    start = np.concatenate(
-        [
-            *fit.segment_law_u,
-            [p.to_unbounded(fit.effect_parameters[p.name]) for p in model.effect_parameters],
-        ]
-    )
-    cv = blocked_cv_rmse(model, series, start)
-    own = model.effect.parameters if model.effect is not None and name != "none" else ()
-    params = {p.name: fit.effect_parameters[p.name] for p in own}
-    names = tuple(e.name for e in model.effects)
-    return CandidateScore(name, cv, fit.rmse, fit.bic, params, fit, series, names)

@@ -2,7 +2,7 @@
 
 The base model (the law, one per surface segment) is fitted first; then every candidate
 effect of :data:`~wheel_rail_adhesion.physics.effects.EFFECTS` is added to it and scored
-(:func:`~wheel_rail_adhesion.analysis.fit.score_candidate`). The one with the lowest
+(:mod:`~wheel_rail_adhesion.analysis.scoring`). The one with the lowest
 held-out error among those that pass the gates (:func:`~wheel_rail_adhesion.analysis.gates.
 earns`: held-out RMSE below CV_MARGIN of the current model's AND BIC lower by BIC_MARGIN)
 joins the model, and the remaining candidates are tried again on top of it, until none
@@ -36,11 +36,10 @@ from wheel_rail_adhesion.analysis.fit import (
     MeasuredSeries,
     effect_series,
     measure,
-    score_candidate,
 )
 from wheel_rail_adhesion.analysis.gates import earns
+from wheel_rail_adhesion.analysis.scoring import Candidate, ScoredRound
 from wheel_rail_adhesion.analysis.segments import find_surface_changes
-from wheel_rail_adhesion.analysis.workers import submit
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
 from wheel_rail_adhesion.errors import ConfigurationError
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
@@ -101,7 +100,9 @@ def analyze_samples(
     else:
         names = [n for n in names if EFFECTS[n].changes_prediction]
     series = replace(series, changes=find_surface_changes(curve, series))
-    base = score_candidate(curve, series, None, "none")
+    scored = ScoredRound(curve, executor)
+    scored.add(Candidate("none", None, series))
+    base = scored.scores()[0]
     remeasure = (
         Remeasurement(samples, rig, series.axle, derivative_window=config.derivative_window)
         if SensorDelay.name in names
@@ -144,7 +145,7 @@ def _round(
     remeasure: Remeasurement | None,
     executor: Executor | None,
 ) -> dict[str, CandidateScore]:
-    """Every remaining candidate added to the current model, scored (the effects on
+    """Every remaining candidate added to the current model, scored (their fits on
     ``executor`` while the delays are searched here)."""
     assert current.series is not None and current.fit is not None
     series = current.series
@@ -153,40 +154,37 @@ def _round(
     warm = current.fit.effect_parameters
     extra = DELAY_PARAMETERS if SensorDelay.name in have else 0
     remaining = [n for n in names if n not in have]
-    pending = {
-        name: submit(
-            executor,
-            score_candidate,
-            curve,
-            series,
-            [*effects, EFFECTS[name]],
-            name,
-            warm=warm,
-            extra_parameters=extra,
-        )
-        for name in remaining
-        if name != SensorDelay.name
-    }
-    delayed = None
+    scored = ScoredRound(curve, executor)
+    added = []
+    for name in remaining:
+        if name != SensorDelay.name:
+            scored.add(Candidate(name, [*effects, EFFECTS[name]], series, warm, extra))
+            added.append(name)
+    delays = None
     if SensorDelay.name in remaining:
         assert remeasure is not None
-        delayed = _delay_candidate(
-            curve, samples, rig, config, series, effects, have, warm, remeasure
-        )
+        delayed = _delay_candidate(samples, rig, config, series, effects, have, warm, remeasure)
+        if delayed is not None:
+            delays, remeasured = delayed
+            scored.add(Candidate(SensorDelay.name, effects, remeasured, warm, DELAY_PARAMETERS))
+            added.append(SensorDelay.name)
+    by_name = dict(zip(added, scored.scores(), strict=True))
     scores: dict[str, CandidateScore] = {}
     for name in remaining:
-        if name == SensorDelay.name:
-            if delayed is not None:
-                scores[name] = delayed
+        if name not in by_name:
             continue
-        score = pending[name].result()
-        score.delays = current.delays
+        score = by_name[name]
+        if name == SensorDelay.name:
+            assert delays is not None
+            score.parameters, score.delays = dict(delays), dict(delays)
+            score.effects = (*have, SensorDelay.name)
+        else:
+            score.delays = current.delays
         scores[name] = score
     return scores
 
 
 def _delay_candidate(
-    curve: CreepCurve,
     samples: Sequence[Sample],
     rig: RigParameters,
     config: EstimatorConfig,
@@ -195,23 +193,17 @@ def _delay_candidate(
     have: Sequence[str],
     warm: Mapping[str, float],
     remeasure: Remeasurement,
-) -> CandidateScore | None:
-    """The sensor-delay candidate: the recording re-measured with the delays found (the
-    current effects taken off the pairs), the current effects refitted on it; None when
-    no delay is found after the first round (scored then already, it cannot earn later)."""
+) -> tuple[Mapping[str, float], MeasuredSeries] | None:
+    """The sensor-delay candidate's delays and the recording re-measured with them (the
+    current effects taken off the pairs before the search; its score refits them on it);
+    None when no delay is found after the first round (scored then already, it cannot
+    earn later)."""
     delays = find_delays(remeasure, series, effects, warm).delays
     if max(abs(d) for d in delays.values()) < MIN_DELAY:  # within the grid of zero:
         if have:
             return None
-        remeasured = series  # the same pairs, scored with the delays' parameters
-    else:
-        remeasured = replace(
-            measure(samples, rig, config, axle=series.axle, delays=delays),
-            changes=series.changes,
-        )
-    score = score_candidate(
-        curve, remeasured, effects, SensorDelay.name, warm=warm, extra_parameters=DELAY_PARAMETERS
+        return delays, series  # the same pairs, scored with the delays' parameters
+    remeasured = replace(
+        measure(samples, rig, config, axle=series.axle, delays=delays), changes=series.changes
     )
-    score.parameters, score.delays = dict(delays), dict(delays)
-    score.effects = (*have, SensorDelay.name)
-    return score
+    return delays, remeasured
