@@ -11,8 +11,8 @@ from wheel_rail_adhesion.analysis.workers import PRELOAD, start_workers, submit
 
 
 def _imported() -> tuple[int, bool]:
-    """(this process' id, the analysis imported)."""
-    return os.getpid(), PRELOAD[1] in sys.modules
+    """(this process' id, everything the server preloads imported)."""
+    return os.getpid(), all(name in sys.modules for name in PRELOAD[1:])
 
 
 def test_workers_are_forked_with_the_analysis_already_imported() -> None:

@@ -28,9 +28,12 @@ T = TypeVar("T")
 WORKERS = 2
 """Worker processes of an analysis (this machine's cores; the main process mostly waits)."""
 
-PRELOAD = ("__main__", "wheel_rail_adhesion.analysis.report")
+PRELOAD = ("__main__", "wheel_rail_adhesion.analysis.report", "matplotlib.pyplot")
 """What the forkserver imports before it forks a worker: the command's main module (a
-worker runs it again, guarded, as ``__mp_main__``) and the analysis with all it imports."""
+worker runs it again, guarded, as ``__mp_main__``), the analysis with all it imports, and
+matplotlib's pyplot for the plots the workers draw last (the server still finishes before
+the main process, which imports more; drawn without it, each plot first imported it, at
+the end of the command)."""
 
 
 def start_workers(count: int = WORKERS) -> ProcessPoolExecutor:
