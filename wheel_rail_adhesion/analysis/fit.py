@@ -6,9 +6,9 @@ the model with them, and the error before and after.
 2. The base model — a friction law inside Polach's model — is fitted by least squares.
 3. Each candidate effect (:mod:`wheel_rail_adhesion.physics.effects`) is fitted jointly with the
    law. Its worth is judged held-out: blocked cross-validation over time (contiguous
-   folds, so neighbouring samples do not leak across the split; Roberts et al. 2017), and
-   by the Bayesian information criterion; the gates it must pass are
-   :mod:`wheel_rail_adhesion.analysis.gates`.
+   folds, so neighbouring samples do not leak across the split; Roberts et al. 2017:
+   :mod:`~wheel_rail_adhesion.analysis.scoring`), and by the Bayesian information
+   criterion; the gates it must pass are :mod:`wheel_rail_adhesion.analysis.gates`.
 4. Forward selection (:mod:`wheel_rail_adhesion.analysis.selection`) adds effects one
    at a time under those gates; a change of surface is no effect but a split of the
    series into segments, each with its own law (:attr:`MeasuredSeries.changes`).

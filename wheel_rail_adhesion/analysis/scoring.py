@@ -144,10 +144,7 @@ def _score(
     """The candidate's score from its fit and its folds' squared errors (in fold order):
     held-out RMSE [-] over the settled measurements."""
     series = candidate.series
-    squared = 0.0
-    for error in fold_errors:
-        squared += error
-    cv = math.sqrt(squared / max(int(series.settled.sum()), 1))
+    cv = math.sqrt(sum(fold_errors) / max(int(series.settled.sum()), 1))
     name = candidate.name
     own = model.effect.parameters if model.effect is not None and name != "none" else ()
     params = {p.name: fit.effect_parameters[p.name] for p in own}
