@@ -26,7 +26,8 @@ everything; excluding bag reading: the target), with the bag reading too, and of
 ``replay()`` call (reading, writer start, loop, figure); the estimator alone, on samples in
 memory, for reference. And the user's figure (reported): the whole ``wheel-rail-adhesion
 replay`` command on a generated 300 s recording (the dry recording repeated end to end),
-from the command's start to its exit with every file written.
+from the command's start to its exit with every file written, and the largest resident
+set of its processes (target <= TARGET_RSS: issue 15).
 
     .venv/bin/python benchmarks/bench_node.py [--seconds 12]
 
@@ -56,6 +57,18 @@ AXLES = [f"wheelset_{i}" for i in range(1, 5)]
 TARGET_P99 = 5e-3  # [s]
 TARGET_REPLAY = 50.0  # x real time, excl. bag reading (measured 106-132x on a quiet VM)
 TARGET_PACE = 0.6  # replay loop's speed over the estimator alone's (measured ~0.85-1.0)
+TARGET_RSS = 300e6  # [B] peak resident set of the whole replay command (issue 15)
+RSS_PROBE = (
+    "import resource, subprocess, sys, time\n"
+    "t0 = time.perf_counter()\n"
+    "done = subprocess.run(sys.argv[1:], capture_output=True, text=True)\n"
+    "wall = time.perf_counter() - t0\n"
+    "peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024\n"
+    "sys.stderr.write(done.stderr)\n"
+    "print(wall, peak, done.returncode)\n"
+)
+"""Runs a command as its only child and prints its wall clock [s], the largest resident
+set among it and its children [B] (Linux reports ru_maxrss in KiB) and its exit status."""
 LONG_RECORDING = 300.0  # [s] of the generated recording the whole command replays
 CHANNEL_TYPES = ("wheel_speed", "vehicle_speed", "brake_torque")
 
@@ -273,20 +286,27 @@ def replay_command(seconds: float) -> dict[str, float]:
     with tempfile.TemporaryDirectory(prefix="bench_replay_") as tmp:
         bag, duration = long_recording(Path(tmp) / "long", seconds)
         out = Path(tmp) / "out"
-        t0 = time.perf_counter()
+        command = [*head, "replay", str(bag), "--out", str(out), "--no-progress"]
         done = subprocess.run(
-            [*head, "replay", str(bag), "--out", str(out), "--no-progress"],
+            [sys.executable, "-c", RSS_PROBE, *command],
             capture_output=True,
             text=True,
             check=False,
         )
-        wall = time.perf_counter() - t0
-        if done.returncode != 0 or not (out / "estimates.csv").is_file():
+        wall_text, peak_text, status = done.stdout.split()
+        if status != "0" or not (out / "estimates.csv").is_file():
             raise SystemExit(f"bench: the replay command failed: {done.stderr.strip()}")
+        wall, peak = float(wall_text), float(peak_text)
         written = all(
             (out / name).exists() for name in ("estimates.csv", "replay.png", "estimates_bag")
         )
-    return {"duration": duration, "wall": wall, "factor": duration / wall, "written": written}
+    return {
+        "duration": duration,
+        "wall": wall,
+        "factor": duration / wall,
+        "written": written,
+        "peak_rss": peak,
+    }
 
 
 def main() -> int:
@@ -409,6 +429,12 @@ def main() -> int:
                 "yes" if c["written"] else "NO",
                 "all",
                 c["written"],
+            ),
+            (
+                "replay command: peak resident set of its processes [MB]",
+                f"{c['peak_rss'] / 1e6:.0f}",
+                f"<= {TARGET_RSS / 1e6:.0f}",
+                c["peak_rss"] <= TARGET_RSS,
             ),
         ]
     width = max(len(name) for name, *_ in rows)

@@ -125,6 +125,16 @@ def test_bundled_counts_match_metadata(bag: Path) -> None:
     assert per_channel == {ch: listed[topic] for ch, topic in DEFAULT_TOPICS.items()}
 
 
+def test_taken_samples_leave_the_counts_and_the_recording_without_them() -> None:
+    recording = open_recording(BUNDLED[0])
+    listed = list(recording.samples())
+    taken = recording.take_samples()
+    assert list(taken) == listed and len(taken) == recording.sample_count > 0
+    assert list(recording.samples()) == []  # the caller holds them now, and frees them
+    assert recording.take_samples() == ()
+    assert recording.complete and recording.messages_read == recording.message_count
+
+
 @pytest.mark.parametrize("bag", BUNDLED, ids=lambda p: p.name)
 def test_bundled_facts(bag: Path) -> None:
     recording = open_recording(bag)

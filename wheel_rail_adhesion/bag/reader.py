@@ -99,6 +99,7 @@ class Recording:
         "messages_read",
         "path",
         "rig_file",
+        "sample_count",
         "skipped",
         "stopped",
         "topic_message_counts",
@@ -135,6 +136,8 @@ class Recording:
         self.stopped = stopped
         self.warnings = tuple(warnings)
         self._samples = tuple(samples)
+        self.sample_count = len(self._samples)
+        """Number of samples (a multi-axle JointState gives one sample per axle)."""
 
     @property
     def complete(self) -> bool:
@@ -146,14 +149,16 @@ class Recording:
         """Number of skipped messages and JointState entries, all reasons together."""
         return sum(self.skipped.values())
 
-    @property
-    def sample_count(self) -> int:
-        """Number of samples (a multi-axle JointState gives one sample per axle)."""
-        return len(self._samples)
-
     def samples(self) -> Iterator[Sample]:
         """The samples in non-decreasing ``header.stamp`` order (ties keep the bag order)."""
         return iter(self._samples)
+
+    def take_samples(self) -> tuple[Sample, ...]:
+        """The samples as :meth:`samples` gives them, handed over: the recording keeps its
+        counts and warnings but no longer the samples, so that the caller frees them when
+        done (a long replay, before it draws its figure)."""
+        samples, self._samples = self._samples, ()
+        return samples
 
     def __repr__(self) -> str:
         state = "complete" if self.complete else f"incomplete ({self.stopped})"

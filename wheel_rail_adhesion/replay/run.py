@@ -258,7 +258,7 @@ def replay(
         recording = open_recording(bag, allow_partial=True)  # damage: reported below
         read_seconds = time.perf_counter() - started
 
-        samples = list(recording.samples())
+        samples = recording.take_samples()
         estimator = AdhesionEstimator(rig, config)
         writer.open(out_dir)
         outputs = _Outputs(writer, rig.axles)
@@ -283,6 +283,10 @@ def replay(
     finally:
         writer.close()
 
+    sample_count = len(samples)
+    stamps = (samples[0].stamp, samples[-1].stamp) if samples else (0.0, 0.0)
+    del samples  # freed before the figure, which draws the outputs: it reuses their memory
+
     started = time.perf_counter()
     plot = out_dir / PLOT_NAME
     title = f"{bag.name}: {config.friction_law}" + ("" if recording.complete else " (damaged)")
@@ -301,10 +305,9 @@ def replay(
     if recording.skipped:
         detail = ", ".join(f"{n} x {why}" for why, n in sorted(recording.skipped.items()))
         warnings.append(f"skipped {recording.skipped_total} unusable message(s): {detail}")
-    stamps = (samples[0].stamp, samples[-1].stamp) if samples else (0.0, 0.0)
     if not estimator.counters["estimates"]:
         warnings.append(
-            f"no estimates: {len(samples)} samples over {stamps[1] - stamps[0]:.3f} s of data; "
+            f"no estimates: {sample_count} samples over {stamps[1] - stamps[0]:.3f} s of data; "
             f"an estimate needs at least {config.derivative_window:g} s of all three inputs "
             f"with the vehicle speed above min_vehicle_speed = {config.min_vehicle_speed:g} m/s"
         )
@@ -315,7 +318,7 @@ def replay(
         estimates_bag=out_dir / BAG_NAME,
         plot=plot,
         friction_law=config.friction_law,
-        samples=len(samples),
+        samples=sample_count,
         duration=stamps[1] - stamps[0],
         axles=_axle_summaries(rig.axles, outputs),
         counters=dict(estimator.counters),
