@@ -72,8 +72,8 @@ def run_analysis(
 
     ``workers``: the pool that scores a round's candidates side by side, runs the online
     filter before and after (with a truth.csv) and draws the plots (its start under way:
-    :func:`~wheel_rail_adhesion.analysis.workers.start_workers`); shut down at the end.
-    None starts one once the inputs are known good."""
+    :func:`~wheel_rail_adhesion.analysis.workers.start_workers`), the caller's to shut
+    down. None starts one once the inputs are known good, shut down here at the end."""
     recording = open_recording(bag)
     rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
     claim_outputs(out_dir, REPORT_FILES, inputs=(bag, params))
@@ -99,7 +99,8 @@ def run_analysis(
             report["limit_before"], report["limit_after"] = before.result(), after.result()
             report_path.write_text(json.dumps(report, indent=2) + "\n")
     finally:
-        pool.shutdown(cancel_futures=True)
+        if workers is None:
+            pool.shutdown(cancel_futures=True)
     return analysis
 
 

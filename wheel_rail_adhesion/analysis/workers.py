@@ -31,9 +31,8 @@ WORKERS = 2
 PRELOAD = ("__main__", "wheel_rail_adhesion.analysis.report", "matplotlib.pyplot")
 """What the forkserver imports before it forks a worker: the command's main module (a
 worker runs it again, guarded, as ``__mp_main__``), the analysis with all it imports, and
-matplotlib's pyplot for the plots the workers draw last (the server still finishes before
-the main process, which imports more; drawn without it, each plot first imported it, at
-the end of the command)."""
+matplotlib's pyplot, so that the plots the workers draw last need not import it then (the
+server still finishes before the main process, which imports more)."""
 
 
 def start_workers(count: int = WORKERS) -> ProcessPoolExecutor:

@@ -139,6 +139,11 @@ class DemonstratedAdhesion:
         ``stamp`` [s]."""
         return max(stamp - self.shown_at, 0.0)
 
+    def drift(self) -> float:
+        """Relative move [-] the surface may have made since the rails last showed it, at
+        the rate it has been seen to move (:attr:`drift_rate`)."""
+        return self.drift_rate * self.age_at(self.stamp)
+
     def work_age(self) -> float:
         """Frictional work per unit normal load since the surface was shown [m]."""
         age = self.work - self.shown_work

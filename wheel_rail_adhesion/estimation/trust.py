@@ -147,7 +147,7 @@ def trusted_limit(
             + WORK_DRIFT**2 * demonstrated.work_age()
             + (RECOVERY_SPREAD * (recovery - 1.0)) ** 2
             + (1.0 - decline) ** 2
-            + (demonstrated.drift_rate * demonstrated.age_at(demonstrated.stamp)) ** 2
+            + demonstrated.drift() ** 2
         )
         spread = math.hypot(DEMONSTRATION_SIGMAS * demonstrated.sigma, relative * peak)
         out = LimitEstimate(
@@ -162,7 +162,7 @@ def trusted_limit(
     if gap > 0.0:
         value = bound
         spread = REFUTED_SPREAD * gap if refuted else 0.0
-        aged = bound * demonstrated.drift_rate * demonstrated.age_at(demonstrated.stamp)
+        aged = bound * demonstrated.drift()
         std = math.sqrt(
             std**2 + spread**2 + aged**2 + (DEMONSTRATION_SIGMAS * demonstrated.sigma) ** 2
         )
