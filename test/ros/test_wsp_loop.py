@@ -10,8 +10,12 @@ before the estimate is confident: the controller then holds the plateau it found
 measured slope, and the data, all below the peak on a flat top, do not place the peak, so
 the model's s_opt stays an extrapolation (in about 1 run of 3 under the full suite's load,
 0 of 335 late estimates ok, all not_excited at a creepage of 0.0135). Then the estimate
-must say so (not_excited, nothing worse) and the creepage must hold steady. The DDS domain
-(71) is this test's own and discovery stays on this machine.
+must say so (not_excited, nothing worse) and the creepage must hold steady. The windowed
+NIS test flags a consistent filter's window as a model mismatch at its 1 % false-alarm
+rate (:data:`~wheel_rail_adhesion.estimation.consistency.NIS_TEST_PROBABILITY`): 335
+estimates span ~7 windows, so some runs see one, and an alarm lasts about a window: one
+(:data:`~wheel_rail_adhesion.estimation.consistency.NIS_WINDOW` estimates) is allowed. The
+DDS domain (71) is this test's own and discovery stays on this machine.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wheel_rail_adhesion.bag.messages import ESTIMATE_TOPIC, estimates_from_message
+from wheel_rail_adhesion.estimation.consistency import NIS_WINDOW
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.ros.slip_controller import message_class
 
@@ -172,7 +177,9 @@ def test_controller_holds_creepage_near_estimated_optimum(
         ratio = statistics.median(abs(e.creepage) / abs(e.optimal_creepage) for e in settled)
         assert 0.6 <= ratio <= 1.1, f"creepage / estimated optimum: median {ratio:.2f}; {report}"
     else:  # settled just below the peak, which the data do not yet place (module docstring)
-        assert {e.status for e in late} <= {"ok", "not_excited"}, report
+        flagged = Counter(e.status for e in late if e.status not in {"ok", "not_excited"})
+        assert set(flagged) <= {"model_mismatch"}, report
+        assert flagged["model_mismatch"] <= NIS_WINDOW, report  # one false alarm at most
         first_quartile, _, third_quartile = statistics.quantiles(creepages, n=4)
         median = statistics.median(creepages)
         assert 0.7 * median <= first_quartile <= third_quartile <= 1.3 * median, report
