@@ -24,8 +24,9 @@ from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
     EFFECT_LIFT_SPREAD,
+    FORGOTTEN_BOUND_SPREAD,
     RECOVERY_SPREAD,
-    WORK_DRIFT,
+    WORK_SPREAD,
     LimitGuard,
     trusted_limit,
 )
@@ -149,7 +150,8 @@ def test_a_stationary_falling_branch_knows_the_peak_as_well_as_its_reference_did
 def test_a_bracket_ages_with_the_frictional_work_done_since_it_was_shown() -> None:
     """The same sweep past the peak, in the same time, at 20 and at 60 m/s: the faster
     wheel slid three times as far and did three times the frictional work, and the
-    bracket's sigma carries the difference (WORK_DRIFT); the time drift is the same."""
+    bracket's sigma carries the difference (WORK_SPREAD, per unit of work); the time drift is
+    the same."""
     slow, fast = DemonstratedAdhesion(), DemonstratedAdhesion()
     creepages = np.linspace(0.001, 0.3, 200)
     _sweep(slow, creepages, speed=20.0)
@@ -162,7 +164,8 @@ def test_a_bracket_ages_with_the_frictional_work_done_since_it_was_shown() -> No
     sigma_slow = trusted_limit(lim, slow, consistency).limit
     sigma_fast = trusted_limit(lim, fast, consistency).limit
     assert sigma_fast.adhesion_limit == sigma_slow.adhesion_limit
-    extra = WORK_DRIFT**2 * (fast.work_age() - slow.work_age()) * sigma_fast.adhesion_limit**2
+    extra = WORK_SPREAD**2 * (fast.work_age() ** 2 - slow.work_age() ** 2)
+    extra *= sigma_fast.adhesion_limit**2
     gained = sigma_fast.adhesion_limit_std**2 - sigma_slow.adhesion_limit_std**2
     assert gained == pytest.approx(extra, rel=1e-6)
 
@@ -281,6 +284,35 @@ def test_a_change_flagged_before_any_bracket_forgets_at_once() -> None:
     assert g.demonstrated.value > 0.09 and not g.demonstrated.bracketed
     g.observe(measurement(0.5, 0.002, 0.1), 50.0, True)
     assert g.demonstrated.value == 0.0
+
+
+def test_a_change_flagged_on_the_rising_branch_keeps_the_forgotten_bound_in_sigma() -> None:
+    """Past a peak of 0.3 and released to s = 0.002, a change is flagged: forgotten, but the
+    rising branch tells the friction little, so until the creepage is back up at the old
+    bound's, the published sigma reaches the bound (FORGOTTEN_BOUND_SPREAD of the gap).
+    A change flagged where the bound was shown (a slip controller's creepage) forgets it
+    all."""
+    g = _bracketed_and_held()
+    for i, s in enumerate(np.geomspace(0.3, 0.002, 50)):  # the release
+        g.observe(measurement(5.0 + 0.02 * i, float(s), _curve(float(s))), 1.0, False)
+    bound = g.demonstrated.value
+    for i in range(DEMONSTRATION_RUN):
+        g.observe(measurement(6.0 + 0.02 * i, 0.002, _curve(0.002)), 50.0, i == 0)
+    assert g.demonstrated.value < 0.5 * bound  # forgotten
+    lim = LimitEstimate(0.12, 0.004, 0.003, 0.001)  # a model re-opened on the rising branch
+    held = g.publish(lim).limit
+    assert held.adhesion_limit == pytest.approx(0.12)
+    assert held.adhesion_limit_std >= FORGOTTEN_BOUND_SPREAD * (bound - 0.12)
+    assert held.adhesion_limit + 2.0 * held.adhesion_limit_std > bound
+    for i, s in enumerate(np.linspace(0.002, 0.01, 20)):  # applied again, up to the peak
+        g.observe(measurement(6.5 + 0.02 * i, float(s), _curve(float(s))), 1.0, False)
+    assert g.publish(lim).limit.adhesion_limit_std < 0.5 * FORGOTTEN_BOUND_SPREAD * bound
+    controlled = LimitGuard(GATE)  # a slip controller holding s = 0.003
+    for i in range(20):
+        controlled.observe(measurement(0.02 * i, 0.003, 0.15), 1.0, False)
+    for i in range(DEMONSTRATION_RUN):
+        controlled.observe(measurement(0.5 + 0.02 * i, 0.003, 0.1), 50.0, i == 0)
+    assert controlled.publish(lim).limit.adhesion_limit_std < FORGOTTEN_BOUND_SPREAD * 0.03
 
 
 def test_limit_never_below_the_demonstrated_adhesion() -> None:

@@ -91,6 +91,11 @@ class DemonstratedAdhesion:
         of its revisit band (NaN before any bound)."""
         return self._creepage * REVISIT_BAND
 
+    @property
+    def creepage(self) -> float:
+        """|s| where the bound was shown [-] (NaN before any bound)."""
+        return self._creepage
+
     def beyond_bound(self, s: float) -> bool:
         """Whether creepage ``s`` [-] lies on the bound's falling branch."""
         return s > self.falling_from

@@ -18,7 +18,7 @@ published limit consistent with what the measurements themselves show:
   changed while the wheel slid far past its peak shows only its falling branch, whose
   highest point is no peak): the peak is the bound's measured |mu|, known to its
   measurement sigma, :data:`BRACKET_SPREAD` and an ageing spread (:data:`BRACKET_DRIFT`
-  per sqrt of the time and :data:`WORK_DRIFT` per sqrt of the frictional work since the
+  per sqrt of the time and :data:`WORK_SPREAD` per unit of the frictional work since the
   surface was last seen: it may drift, and heat), whatever the model says; when the
   falling branch later rises at a creepage no smaller (by more than
   :data:`~.demonstrated.RECOVERY_MIN`: the surface improved, e.g. cleaned by the sliding),
@@ -54,7 +54,11 @@ peak, where the falling branch tells (:mod:`~wheel_rail_adhesion.estimation.flag
 as high as before, the flag was false and the peak stays; risen, the peak rises by as much
 and sigma carries the rise (as a recovery, above); fallen, or unknown (a creepage that
 came down across the flag, where the branch's own slope lifts |mu|), the surface is
-forgotten; until then, sigma carries the move the readings since the flag show.
+forgotten; until then, sigma carries the move the readings since the flag show. A change
+flagged on the rising branch below the bound's creepage (a release, a slip controller
+backing off) is forgotten too, but the adhesion there tells the friction little, and a
+model re-opened on it fits a peak at the data's end: until the creepage comes back up to
+the forgotten bound's, sigma reaches that bound (:data:`FORGOTTEN_BOUND_SPREAD`).
 
 With effects in the model (``analyze``'s params file) the checks run on the base curve
 the law filters fit: |mu| over the effects' friction scale then, the limit times the scale
@@ -72,6 +76,7 @@ from wheel_rail_adhesion.estimation.consistency import InnovationConsistency
 from wheel_rail_adhesion.estimation.demonstrated import (
     DEMONSTRATION_RUN,
     DEMONSTRATION_SIGMAS,
+    REVISIT_BAND,
     DemonstratedAdhesion,
     sure_creepage,
 )
@@ -88,21 +93,26 @@ BRACKET_SPREAD = 0.01
 peak may lie from the highest adhesion measured on the way through it (the sweep's step
 between measurements, a drift of the surface since). Chosen on the simulated sweeps
 sweep_dry_120 and sweep_no_effect (median errors 0.2-0.4 %, sigma within the sharpness target)."""
-BRACKET_DRIFT = 0.012
+BRACKET_DRIFT = 0.011
 """Relative std a bracketed peak gains per sqrt(s) while nothing shows the surface
 [1/sqrt(s)] (a random walk of the surface, as the filters' ``parameter_drift``). Where the
 creepage returns to the bound's or to a falling-branch creepage seen before, the data show
 the drift (the decline and the recovery); over creepages seen for the first time nothing
 does. On the matrix's sweeps 2 % lifted the thermal sweeps' coverage (T25 80 -> 90 %) and
-three more sweeps failed the sharpness bound; 5 % put the clean sweeps' sigma at ~10 %."""
-WORK_DRIFT = 0.01
-"""Relative std a bracketed peak gains per sqrt of the frictional work per unit normal load
-since the rails last showed it [1/sqrt(m)]: the integral of |mu| |s| V dt. Frictional
-heating lowers the friction with the energy dissipated (contact temperatures of several
-hundred kelvin at large creepage: Ertz & Knothe 2002). Chosen on the matrix's tune part:
-1 % lifts the thermal sweeps' coverage (T25 80 -> 83 %; accept part A24 85 -> 91 %) and
-puts one clean sweep past the sharpness bound (T51 4.9 -> 5.3 %); 2 % with half the time
-drift brings T25 to 98 % and three clean sweeps past it."""
+three more sweeps failed the sharpness bound; 5 % put the clean sweeps' sigma at ~10 %.
+1.2 % before the work spread (:data:`WORK_SPREAD`) carried the heating that it covered in
+part: 1.1 % with it (1.0 % cost the WSP cycling run T16 coverage 90 -> 87 %)."""
+WORK_SPREAD = 0.006
+"""Relative std a bracketed peak gains per unit of the frictional work per unit normal load
+since the rails last showed it [1/m]: the integral of |mu| |s| V dt. Frictional heating
+lowers the friction with the energy dissipated (contact temperatures of several hundred
+kelvin at large creepage: Ertz & Knothe 2002), and over the seconds a wheel slides the
+temperature rises with the energy, not with its root: the heating is a drift, not a random
+walk (the sweeps' thermal runs: the peak 4.8 % down after 4.6 m, 8.7 % after 6.5 m, 13 %
+after 8.7 m). Chosen on the matrix's tune part: 0.6 % brings the thermal sweep T25's
+coverage 84 -> 95 % (accept part: A24 91 -> 100 %); 0.75 % puts the clean sweep A47's
+sigma past the sharpness bound (4.2 -> 5.5 % of the limit); 1 % per sqrt(m), the random
+walk's form, brought T25 to 84 % only."""
 RECOVERY_SPREAD = 2.0
 """Relative std of a bracketed peak per unit of the relative rise of its falling branch
 [-] (:meth:`~.demonstrated.DemonstratedAdhesion._track_recovery`). The peak is taken to have
@@ -112,6 +122,15 @@ between Polach's (2005) wet and dry sets on the rig's contact the peak rises by 
 the branch at s = 0.05-0.3 by x1.28-1.83, up to 2.4 times less in log terms. Chosen on the
 matrix's tune part: 1.5 leaves the wet-to-dry sweep T19 at 60 % coverage, 2 brings it to
 99 % (accept part: A18 68 -> 99.6 %); no other run changes."""
+FORGOTTEN_BOUND_SPREAD = 0.6
+"""Std of the published limit per unit of its gap below the bound that a change flagged on
+the rising branch forgot [-] (module docstring), while the creepage stays below that
+bound's revisit band. The flag may be true (a WSP release onto wet rail) or false (a creep
+curve that misfits the rising branch), and the rising branch cannot tell: 2 sigma reaches
+1.2 gaps, past the old bound, which lay 2 measurement sigmas below the old peak. Chosen on
+the matrix's tune part: 0.5 lifts the coverage of the sweep whose release was flagged, T12,
+88 -> 94.5 %, 0.6 to 99.8 % (the WSP cycling run T16 90 -> 98.5 %; accept part: A17
+93 -> 96 %); no run's coverage falls."""
 EFFECT_LIFT_SPREAD = 1.0
 """Std of the published limit per unit of the relative change of the effects' friction
 scale since the data last showed the curve [-]: that change is the effect model's word
@@ -144,7 +163,7 @@ def trusted_limit(
         relative = math.sqrt(
             BRACKET_SPREAD**2
             + BRACKET_DRIFT**2 * demonstrated.age_at(demonstrated.stamp)
-            + WORK_DRIFT**2 * demonstrated.work_age()
+            + (WORK_SPREAD * demonstrated.work_age()) ** 2
             + (RECOVERY_SPREAD * (recovery - 1.0)) ** 2
             + (1.0 - decline) ** 2
             + demonstrated.drift() ** 2
@@ -184,6 +203,7 @@ class LimitGuard:
         self._recent_creepage: deque[float] = deque(maxlen=DEMONSTRATION_RUN)
         self._flagged = FlaggedChange(DEMONSTRATION_RUN)
         self._shown_scale = 1.0  # the effects' friction scale when the data last showed it
+        self._forgotten: tuple[float, float] | None = None  # (bound, |s|): FORGOTTEN_BOUND_SPREAD
 
     def reset(self) -> None:
         """Forget everything (a time jump)."""
@@ -194,6 +214,7 @@ class LimitGuard:
     def forget_surface(self) -> None:
         """Forget what the old surface showed (a change of surface)."""
         self.demonstrated.reset()
+        self._forgotten = None
         self.peak_creepage_seen = 0.0
         self._recent_creepage.clear()
         self._flagged.close()
@@ -215,6 +236,8 @@ class LimitGuard:
         if surface_change:
             self._on_flag(m)
         self._see_creepage(m)
+        if self._forgotten is not None and abs(m.creepage) * REVISIT_BAND >= self._forgotten[1]:
+            self._forgotten = None  # back up at the forgotten bound's creepage: the data tell
         shown_at = self.demonstrated.shown_at
         self.demonstrated.add(base)
         verdict = self._flagged.add(m.stamp, abs(m.creepage), abs(base.adhesion))
@@ -227,16 +250,16 @@ class LimitGuard:
     def _on_flag(self, m: AdhesionMeasurement) -> None:
         """A change of surface flagged at ``m``: forgotten at once, unless the wheel slides
         beyond a bracketed peak and the falling branch can tell (module docstring); then the
-        bracket stands, its trackers restarted, until :meth:`_judge`."""
+        bracket stands, its trackers restarted, until :meth:`_judge`. The bound it forgets
+        stays in sigma while the creepage is below its revisit band (the rising branch)."""
         d = self.demonstrated
-        if (
-            d.bracketed
-            and d.beyond_bound(abs(m.creepage))
-            and self._flagged.open(m.stamp, d.falling_from)
-        ):
+        s = abs(m.creepage)
+        if d.bracketed and d.beyond_bound(s) and self._flagged.open(m.stamp, d.falling_from):
             d.restart_tracking()
-        else:
-            self.forget_surface()
+            return
+        forgotten = (d.value, d.creepage) if d.value > 0.0 else None
+        self.forget_surface()
+        self._forgotten = forgotten  # kept while the creepage stays below it (observe)
 
     def _judge(self, verdict: Verdict, ratio: float, s: float) -> None:
         """What the falling branch said of the flagged change, with the ratio [-] of its
@@ -259,7 +282,8 @@ class LimitGuard:
         """The limit to publish from the model's ``lim`` (:func:`widen_for_extrapolation`,
         then :func:`trusted_limit`), checked on the base curve and scaled back by the
         effects' ``friction_scale`` [-] now (:meth:`observe`). While a flagged change is
-        judged, sigma carries the move of the falling branch across it."""
+        judged, sigma carries the move of the falling branch across it; after a change
+        flagged on the rising branch, the gap up to the bound it forgot."""
         d = self.demonstrated
         base = lim.scaled(1.0 / friction_scale)
         widened = widen_for_extrapolation(base, d.value, self.peak_creepage_seen, d.peak_unlocated)
@@ -268,6 +292,9 @@ class LimitGuard:
         pending = self._flagged.pending_move  # a flagged change not yet judged
         relative = math.hypot(EFFECT_LIFT_SPREAD * lift, pending)
         spread = relative * friction_scale * trusted.limit.adhesion_limit
+        if self._forgotten is not None:
+            gap = max(self._forgotten[0] - abs(trusted.limit.adhesion_limit), 0.0)
+            spread = math.hypot(spread, FORGOTTEN_BOUND_SPREAD * gap * friction_scale)
         return TrustedLimit(trusted.limit.scaled(friction_scale, spread), trusted.mismatch)
 
 
