@@ -4,7 +4,9 @@ samples, the estimator's outputs as ROS messages, /diagnostics, truth files.
 Modules:
     facts: a recording's metadata and topics checked against the contract.
     reader: a recording folder read into time-ordered samples (``open_recording``).
+    decoding: the channel topics' messages to samples sorted by stamp (``ChannelDecoder``).
     cdr: the contract's two input layouts read straight from their CDR bytes.
+    columns: a topic's run of messages of one layout read as arrays.
     salvage: the intact part of a damaged MCAP file.
     writer: rosbag2 folders written (simulated recordings, output bags).
     messages: the estimator's outputs as messages, serialised once (node and replay).
@@ -17,6 +19,8 @@ May import: rosbags, numpy; :mod:`~wheel_rail_adhesion.estimation` (samples, out
 
 __all__ = [
     "cdr",
+    "columns",
+    "decoding",
     "diagnostics",
     "facts",
     "messages",

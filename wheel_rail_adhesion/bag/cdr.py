@@ -47,45 +47,93 @@ class JointStateFields:
     values: list[float]
 
 
+@dataclass(frozen=True, slots=True)
+class Layout:
+    """Where one message's fields lie in its bytes: every message of the same length whose
+    other bytes equal this one's has its fields at the same offsets (:mod:`.columns` reads
+    such runs as arrays).
+
+    length: bytes of the message; stamp: offset of ``header.stamp`` (int32 sec, uint32
+    nanosec); values: offset of the first float64 the reader takes, ``count`` of them;
+    variable: the byte ranges [start, end) that differ from message to message (the stamp
+    and every float64 array); names: JointState ``name[]`` (empty for a TwistStamped).
+    """
+
+    length: int
+    stamp: int
+    values: int
+    count: int
+    variable: tuple[tuple[int, int], ...]
+    names: tuple[str, ...]
+
+
 def joint_state_fields(raw: bytes | memoryview, array: str) -> JointStateFields:
     """``header.stamp``, ``name[]`` and the float64 array ``array`` (``position``,
     ``velocity`` or ``effort``) of a serialised ``sensor_msgs/msg/JointState``."""
+    data, layout = _joint_state(raw, array)
+    sec, nanosec = _STAMP.unpack_from(data, layout.stamp)
+    values = list(struct.unpack_from(f"<{layout.count}d", data, layout.values))
+    return JointStateFields(sec, nanosec, list(layout.names), values)
+
+
+def joint_state_layout(raw: bytes | memoryview, array: str) -> Layout:
+    """The :class:`Layout` of a serialised ``sensor_msgs/msg/JointState``, the float64
+    array ``array`` as its values."""
+    return _joint_state(raw, array)[1]
+
+
+def _joint_state(raw: bytes | memoryview, array: str) -> tuple[bytes, Layout]:
     if array not in _JOINT_ARRAYS:
         raise ValueError(f"JointState has no float64 array {array!r}; it has {_JOINT_ARRAYS}")
     data = _little_endian(raw)
     try:
-        sec, nanosec, _, pos = _header(data)
+        _, _, _, pos = _header(data)
         (count,) = _U32.unpack_from(data, _aligned(pos, 4))
         pos = _aligned(pos, 4) + 4
         names = []
         for _ in range(count):
             name, pos = _string(data, pos)
             names.append(name)
-        values: list[float] = []
+        values = (0, 0)
+        arrays = []
         for name in _JOINT_ARRAYS:  # all three: the message must hold what it declares
             pos = _aligned(pos, 4)
             (count,) = _U32.unpack_from(data, pos)
             pos = _aligned(pos + 4, 8) if count else pos + 4
             if name == array:
-                values = list(struct.unpack_from(f"<{count}d", data, pos))
+                values = (pos, count)
+            arrays.append((pos, pos + 8 * count))
             pos += 8 * count
     except (struct.error, UnicodeDecodeError) as err:
         raise CdrLayoutError(f"not a JointState's CDR layout: {err}") from None
     if pos > len(data):
         raise CdrLayoutError(f"JointState's arrays overrun its {len(data)} CDR bytes")
-    return JointStateFields(sec, nanosec, names, values)
+    stamp = (_BASE, _BASE + _STAMP.size)
+    layout = Layout(len(data), _BASE, *values, (stamp, *arrays), tuple(names))
+    return data, layout
 
 
 def twist_linear_x(raw: bytes | memoryview) -> tuple[int, int, float]:
     """(``header.stamp.sec``, ``.nanosec``, ``twist.linear.x`` [m/s]) of a serialised
     ``geometry_msgs/msg/TwistStamped``."""
     data = _little_endian(raw)
+    layout = twist_layout(data)
+    sec, nanosec = _STAMP.unpack_from(data, layout.stamp)
+    return sec, nanosec, _TWIST.unpack_from(data, layout.values)[0]
+
+
+def twist_layout(raw: bytes | memoryview) -> Layout:
+    """The :class:`Layout` of a serialised ``geometry_msgs/msg/TwistStamped``, its value
+    ``twist.linear.x``."""
+    data = _little_endian(raw)
     try:
-        sec, nanosec, _, pos = _header(data)
-        twist = _TWIST.unpack_from(data, _aligned(pos, 8))  # linear, angular: all six
+        _, _, _, pos = _header(data)
+        pos = _aligned(pos, 8)
+        _TWIST.unpack_from(data, pos)  # linear, angular: all six
     except (struct.error, UnicodeDecodeError) as err:
         raise CdrLayoutError(f"not a TwistStamped's CDR layout: {err}") from None
-    return sec, nanosec, twist[0]
+    stamp = (_BASE, _BASE + _STAMP.size)
+    return Layout(len(data), _BASE, pos, 1, (stamp, (pos, pos + _TWIST.size)), ())
 
 
 def header_fields(raw: bytes | memoryview) -> tuple[int, int, str]:

@@ -4,12 +4,11 @@ A recording is a rosbag2 folder (``mcap`` or ``sqlite3`` storage) holding three 
 ``/wheel_speed`` and ``/brake_torque`` (``sensor_msgs/msg/JointState``, one entry per axle) and
 ``/vehicle_speed`` (``geometry_msgs/msg/TwistStamped``). This module turns it into
 :class:`~wheel_rail_adhesion.estimation.samples.Sample` objects on the sensor clock
-(``header.stamp``),
-sorted once by stamp, because the bag's receive order is jittered and the topics interleave.
-It uses rosbags only, never rclpy, so it runs without a ROS installation. Messages of the
-contract's types in plain little-endian CDR are read field by field from their bytes
-(:mod:`~wheel_rail_adhesion.bag.cdr`, a fraction of the cost of a message object each);
-any other bytes go through rosbags' typestore, which decodes them or says they are broken.
+(``header.stamp``), sorted by stamp, because the bag's receive order is jittered and the
+topics interleave. It uses rosbags only, never rclpy, so it runs without a ROS installation.
+Messages of the contract's types in plain little-endian CDR are read from their bytes, a
+topic's run of one layout as arrays (:mod:`~wheel_rail_adhesion.bag.decoding`); any other
+bytes go through rosbags' typestore, which decodes them or says they are broken.
 
 Failures are reported as :class:`RecordingError` with a one-line message naming the path and
 the problem. A damaged recording (truncated or corrupt storage file) is not thrown away: the
@@ -24,17 +23,14 @@ and are counted in :attr:`Recording.skipped`.
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from rosbags.rosbag2 import Reader
-from rosbags.serde import SerdeError
 
-from wheel_rail_adhesion.bag.cdr import CdrLayoutError, joint_state_fields, twist_linear_x
+from wheel_rail_adhesion.bag.decoding import ChannelDecoder
 from wheel_rail_adhesion.bag.facts import check_metadata_text, check_topics, open_reader
 from wheel_rail_adhesion.bag.salvage import STORAGE_ERRORS, SalvageReader, one_line, scans_mcap
 from wheel_rail_adhesion.bag.writer import (
@@ -47,14 +43,13 @@ from wheel_rail_adhesion.contract import (
     BRAKE_TORQUE,
     DEFAULT_TOPICS,
     EXPECTED_TYPES,
-    JOINT_STATE_FIELD,
     METADATA_FILE_NAME,
     RIG_FILE_NAME,
     VEHICLE_SPEED,
     WHEEL_SPEED,
 )
 from wheel_rail_adhesion.errors import IncompleteRecordingError, RecordingError
-from wheel_rail_adhesion.estimation.samples import Sample, seconds_of, stamp_to_seconds
+from wheel_rail_adhesion.estimation.samples import Sample
 
 __all__ = [
     "DEFAULT_TOPICS",
@@ -262,7 +257,7 @@ def open_recording(
         skipped=dict(best.skipped),
         stopped=stopped,
         warnings=warnings,
-        samples=sorted(best.samples, key=_stamp_of),  # stable: equal stamps keep bag order
+        samples=best.samples,  # sorted by stamp; equal stamps keep the bag's order
     )
     if stopped is not None and not allow_partial:
         raise IncompleteRecordingError(
@@ -298,12 +293,12 @@ class _Pass:
 
 
 def _read_pass(reader: Reader, *, topic_of: Mapping[str, str]) -> _Pass:
-    """Turn the messages of the open ``reader`` into samples, in the bag's order."""
+    """Turn the messages of the open ``reader`` into samples, sorted by stamp (ties in the
+    bag's order: :class:`~wheel_rail_adhesion.bag.decoding.ChannelDecoder`)."""
     channel_of = {topic: channel for channel, topic in topic_of.items()}
     connections = [c for c in reader.connections if c.topic in channel_of]
-    contract_type = {c.id: c.msgtype == EXPECTED_TYPES[channel_of[c.topic]] for c in connections}
-    typestore = ros2_typestore()
     result = _Pass()
+    decoder = ChannelDecoder(channel_of, result.skipped)
     messages = reader.messages(connections=connections)
     while True:
         try:
@@ -313,91 +308,12 @@ def _read_pass(reader: Reader, *, topic_of: Mapping[str, str]) -> _Pass:
         except STORAGE_ERRORS as err:
             result.error = one_line(err)
             break
-        topic = connection.topic
-        channel = channel_of[topic]
-        result.read_per_topic[topic] += 1
-        try:
-            fields = _decoded(rawdata, channel, contract_type[connection.id])
-        except CdrLayoutError:  # not the plain layout: the typestore decodes it
-            try:
-                message = typestore.deserialize_cdr(rawdata, connection.msgtype)
-            except SerdeError:
-                result.skipped[f"{topic}: undecodable message"] += 1
-                continue
-            fields = _fields_of(message, channel)
-        _extract(*fields, channel=channel, topic=topic, out=result.samples, skipped=result.skipped)
+        result.read_per_topic[connection.topic] += 1
+        decoder.add(connection, rawdata)
+    result.samples = decoder.samples()
     result.damage = [
         note
         for storage in getattr(reader.storage, "storages", ())
         if (note := getattr(storage, "damage", None)) is not None
     ]
     return result
-
-
-def _stamp_of(sample: Sample) -> float:
-    return sample.stamp
-
-
-_Fields = tuple[float, Sequence[str], Sequence[float]]
-"""What the reader takes from a message: header.stamp [s], the axle names (none for the
-vehicle speed) and the channel's values."""
-
-
-def _decoded(rawdata: bytes, channel: str, contract_type: bool) -> _Fields:
-    """The fields of one message read from its CDR bytes (:mod:`.cdr`); CdrLayoutError
-    when it is not the contract's type or not its plain layout."""
-    if not contract_type:
-        raise CdrLayoutError("not the contract's message type")
-    if channel == VEHICLE_SPEED:
-        sec, nanosec, x = twist_linear_x(rawdata)
-        return seconds_of(sec, nanosec), (), (x,)
-    joint = joint_state_fields(rawdata, JOINT_STATE_FIELD[channel])
-    return seconds_of(joint.sec, joint.nanosec), joint.names, joint.values
-
-
-def _fields_of(message: Any, channel: str) -> _Fields:
-    """The fields of one message decoded by the typestore."""
-    stamp = stamp_to_seconds(message.header.stamp)
-    if channel == VEHICLE_SPEED:
-        return stamp, (), (message.twist.linear.x,)
-    return stamp, list(message.name), getattr(message, JOINT_STATE_FIELD[channel])
-
-
-def _extract(
-    stamp: float,
-    names: Sequence[str],
-    values: Sequence[float],
-    *,
-    channel: str,
-    topic: str,
-    out: list[Sample],
-    skipped: Counter[str],
-) -> None:
-    """Append the samples of one message (header.stamp [s], axle names, values) to
-    ``out``; count what is skipped and why."""
-    if channel == VEHICLE_SPEED:
-        value = float(values[0])
-        if math.isfinite(value):
-            out.append(Sample(stamp=stamp, channel=channel, axle=None, value=value))
-        else:
-            skipped[f"{topic}: non-finite twist.linear.x"] += 1
-        return
-
-    array = JOINT_STATE_FIELD[channel]
-    if len(names) == 0:
-        skipped[f"{topic}: empty name"] += 1
-        return
-    if len(values) == 0:
-        skipped[f"{topic}: empty {array}"] += 1
-        return
-    if len(values) != len(names):
-        skipped[f"{topic}: {len(names)} names but {len(values)} {array} values"] += 1
-        return
-    for name, raw in zip(names, values, strict=True):
-        value = float(raw)
-        if not name:
-            skipped[f"{topic}: empty axle name"] += 1
-        elif not math.isfinite(value):
-            skipped[f"{topic}: non-finite {array}"] += 1
-        else:
-            out.append(Sample(stamp=stamp, channel=channel, axle=name, value=value))
