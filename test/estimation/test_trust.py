@@ -249,7 +249,8 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
     then transmits ``factor`` times what it did: as much (a false flag: the peak stays),
     30 % more (the peak rises by as much, sigma carries the rise) or 40 % less (the
     surface is forgotten, the model speaks). A rise while the creepage came down to
-    ``s`` = 0.2 cannot tell: forgotten too. Until the verdict, sigma carries the move."""
+    ``s`` = 0.2 cannot tell: forgotten too, but sigma reaches the forgotten bound until the
+    creepage has come down to it. Until the verdict, sigma carries the move."""
     g = _bracketed_and_held()
     lim = LimitEstimate(0.28, 0.005, 0.01, 0.001)
     before = g.publish(lim).limit
@@ -274,6 +275,17 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
         assert not g.demonstrated.bracketed
         assert g.demonstrated.value < 0.3
         assert after.adhesion_limit == pytest.approx(lim.adhesion_limit)
+        low = LimitEstimate(0.15, 0.005, 0.01, 0.001)  # a model far below the old peak
+        gap = before.adhesion_limit - low.adhesion_limit  # up to the forgotten bound, about
+        held = g.publish(low).limit.adhesion_limit_std
+        fresh = LimitGuard(GATE).publish(low).limit.adhesion_limit_std  # nothing known
+        if s < 0.3:  # unknown: the bound stays in sigma until the creepage comes down to it
+            assert held**2 >= fresh**2 + (0.9 * FORGOTTEN_BOUND_SPREAD * gap) ** 2
+            for i, s_down in enumerate(np.linspace(s, 0.01, 30)):
+                g.observe(measurement(6.0 + 0.02 * i, float(s_down), 0.16), 1.0, False)
+            assert g.publish(low).limit.adhesion_limit_std < 0.5 * FORGOTTEN_BOUND_SPREAD * gap
+        else:  # fell: the falling branch showed the surface is not as it was
+            assert held == pytest.approx(fresh)
 
 
 def test_a_change_flagged_before_any_bracket_forgets_at_once() -> None:

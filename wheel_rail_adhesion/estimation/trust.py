@@ -54,11 +54,13 @@ peak, where the falling branch tells (:mod:`~wheel_rail_adhesion.estimation.flag
 as high as before, the flag was false and the peak stays; risen, the peak rises by as much
 and sigma carries the rise (as a recovery, above); fallen, or unknown (a creepage that
 came down across the flag, where the branch's own slope lifts |mu|), the surface is
-forgotten; until then, sigma carries the move the readings since the flag show. A change
-flagged on the rising branch below the bound's creepage (a release, a slip controller
-backing off) is forgotten too, but the adhesion there tells the friction little, and a
-model re-opened on it fits a peak at the data's end: until the creepage comes back up to
-the forgotten bound's, sigma reaches that bound (:data:`FORGOTTEN_BOUND_SPREAD`).
+forgotten; until then, sigma carries the move the readings since the flag show. Where the
+data cannot tell whether the surface changed, it is forgotten, but sigma reaches the bound
+it forgot until the creepage is back at the bound's (:data:`FORGOTTEN_BOUND_SPREAD`): a
+change flagged on the rising branch below the bound's creepage (a release, a slip
+controller backing off: the adhesion there tells the friction little, and a model
+re-opened on it fits a peak at the data's end), and an unknown verdict (the creepage came
+down across the flag).
 
 With effects in the model (``analyze``'s params file) the checks run on the base curve
 the law filters fit: |mu| over the effects' friction scale then, the limit times the scale
@@ -123,14 +125,16 @@ the branch at s = 0.05-0.3 by x1.28-1.83, up to 2.4 times less in log terms. Cho
 matrix's tune part: 1.5 leaves the wet-to-dry sweep T19 at 60 % coverage, 2 brings it to
 99 % (accept part: A18 68 -> 99.6 %); no other run changes."""
 FORGOTTEN_BOUND_SPREAD = 0.6
-"""Std of the published limit per unit of its gap below the bound that a change flagged on
-the rising branch forgot [-] (module docstring), while the creepage stays below that
-bound's revisit band. The flag may be true (a WSP release onto wet rail) or false (a creep
-curve that misfits the rising branch), and the rising branch cannot tell: 2 sigma reaches
-1.2 gaps, past the old bound, which lay 2 measurement sigmas below the old peak. Chosen on
-the matrix's tune part: 0.5 lifts the coverage of the sweep whose release was flagged, T12,
-88 -> 94.5 %, 0.6 to 99.8 % (the WSP cycling run T16 90 -> 98.5 %; accept part: A17
-93 -> 96 %); no run's coverage falls."""
+"""Std of the published limit per unit of its gap below a bound that a flagged change
+forgot where the data cannot tell whether it still holds [-] (module docstring), until the
+creepage is back at that bound's revisit band. The flag may be true (a WSP release onto wet
+rail) or false (a creep curve that misfits the rising branch, a surface cooling as the
+wheel comes down the falling branch): 2 sigma reaches 1.2 gaps, past the old bound, which
+lay 2 measurement sigmas below the old peak. Chosen on the matrix's tune part, on the
+rising branch: 0.5 lifts the coverage of the sweep whose release was flagged, T12, 88 ->
+94.5 %, 0.6 to 99.8 % (the WSP cycling run T16 90 -> 98.5 %; accept part: A17 93 -> 96 %);
+no run's coverage falls. For an unknown verdict too: the thermal sweep T24, flagged as it
+cooled on the way down, 88 -> 100 %; no other run changes."""
 EFFECT_LIFT_SPREAD = 1.0
 """Std of the published limit per unit of the relative change of the effects' friction
 scale since the data last showed the curve [-]: that change is the effect model's word
@@ -189,6 +193,23 @@ def trusted_limit(
     return TrustedLimit(out, refuted or consistency.mismatch)
 
 
+@dataclass(frozen=True, slots=True)
+class _Forgotten:
+    """A bound that a flagged change forgot while the data cannot tell whether it still
+    holds: its |mu| and |s| [-], and whether the creepage was beyond it (``above``: on the
+    falling branch) or below it (on the rising branch) when it was forgotten."""
+
+    value: float
+    creepage: float
+    above: bool
+
+    def reached(self, s: float) -> bool:
+        """Whether creepage ``s`` [-] has come to the bound's revisit band from its side."""
+        if self.above:
+            return s <= self.creepage * REVISIT_BAND
+        return s * REVISIT_BAND >= self.creepage
+
+
 class LimitGuard:
     """The checks of one axle (module docstring): the largest creepage and the adhesion
     seen since the last change of surface, and the NIS window of the leading law filter.
@@ -203,7 +224,7 @@ class LimitGuard:
         self._recent_creepage: deque[float] = deque(maxlen=DEMONSTRATION_RUN)
         self._flagged = FlaggedChange(DEMONSTRATION_RUN)
         self._shown_scale = 1.0  # the effects' friction scale when the data last showed it
-        self._forgotten: tuple[float, float] | None = None  # (bound, |s|): FORGOTTEN_BOUND_SPREAD
+        self._forgotten: _Forgotten | None = None  # FORGOTTEN_BOUND_SPREAD
 
     def reset(self) -> None:
         """Forget everything (a time jump)."""
@@ -236,8 +257,8 @@ class LimitGuard:
         if surface_change:
             self._on_flag(m)
         self._see_creepage(m)
-        if self._forgotten is not None and abs(m.creepage) * REVISIT_BAND >= self._forgotten[1]:
-            self._forgotten = None  # back up at the forgotten bound's creepage: the data tell
+        if self._forgotten is not None and self._forgotten.reached(abs(m.creepage)):
+            self._forgotten = None  # back at the forgotten bound's creepage: the data tell
         shown_at = self.demonstrated.shown_at
         self.demonstrated.add(base)
         verdict = self._flagged.add(m.stamp, abs(m.creepage), abs(base.adhesion))
@@ -257,14 +278,22 @@ class LimitGuard:
         if d.bracketed and d.beyond_bound(s) and self._flagged.open(m.stamp, d.falling_from):
             d.restart_tracking()
             return
-        forgotten = (d.value, d.creepage) if d.value > 0.0 else None
+        self._forget_keeping_bound(above=False)  # kept while the creepage stays below it
+
+    def _forget_keeping_bound(self, *, above: bool) -> None:
+        """Forget the surface, but keep its bound in sigma (:data:`FORGOTTEN_BOUND_SPREAD`)
+        until the creepage reaches the bound's from ``above`` it or from below."""
+        d = self.demonstrated
+        forgotten = _Forgotten(d.value, d.creepage, above) if d.value > 0.0 else None
         self.forget_surface()
-        self._forgotten = forgotten  # kept while the creepage stays below it (observe)
+        self._forgotten = forgotten
 
     def _judge(self, verdict: Verdict, ratio: float, s: float) -> None:
         """What the falling branch said of the flagged change, with the ratio [-] of its
         adhesion after the flag to before, at creepage ``s`` [-]."""
-        if verdict in (Verdict.FELL, Verdict.UNKNOWN):
+        if verdict is Verdict.UNKNOWN:
+            self._forget_keeping_bound(above=True)  # until the creepage comes down to it
+        elif verdict is Verdict.FELL:
             self.forget_surface()
         elif verdict is Verdict.ROSE:
             self.demonstrated.rise(ratio, s)
@@ -293,7 +322,7 @@ class LimitGuard:
         relative = math.hypot(EFFECT_LIFT_SPREAD * lift, pending)
         spread = relative * friction_scale * trusted.limit.adhesion_limit
         if self._forgotten is not None:
-            gap = max(self._forgotten[0] - abs(trusted.limit.adhesion_limit), 0.0)
+            gap = max(self._forgotten.value - abs(trusted.limit.adhesion_limit), 0.0)
             spread = math.hypot(spread, FORGOTTEN_BOUND_SPREAD * gap * friction_scale)
         return TrustedLimit(trusted.limit.scaled(friction_scale, spread), trusted.mismatch)
 
