@@ -111,8 +111,11 @@ def analyze_samples(
     current = base
     chosen: list[CandidateScore] = []
     rounds: list[dict[str, CandidateScore]] = []
+    measured: dict[tuple[tuple[str, float], ...], MeasuredSeries] = {}
     while True:
-        scores = _round(curve, samples, rig, config, current, chosen, names, remeasure, executor)
+        scores = _round(
+            curve, samples, rig, config, current, chosen, names, remeasure, executor, measured
+        )
         if not scores:
             break
         rounds.append(scores)
@@ -144,9 +147,11 @@ def _round(
     names: Sequence[str],
     remeasure: Remeasurement | None,
     executor: Executor | None,
+    measured: dict[tuple[tuple[str, float], ...], MeasuredSeries],
 ) -> dict[str, CandidateScore]:
     """Every remaining candidate added to the current model, scored (their fits on
-    ``executor`` while the delays are searched here)."""
+    ``executor`` while the delays are searched here); ``measured``: the recording measured
+    with delays found in an earlier round, by delays."""
     assert current.series is not None and current.fit is not None
     series = current.series
     have = [s.effect for s in chosen]
@@ -163,7 +168,9 @@ def _round(
     delays = None
     if SensorDelay.name in remaining:
         assert remeasure is not None
-        delayed = _delay_candidate(samples, rig, config, series, effects, have, warm, remeasure)
+        delayed = _delay_candidate(
+            samples, rig, config, series, effects, have, warm, remeasure, measured
+        )
         if delayed is not None:
             delays, remeasured = delayed
             scored.add(Candidate(SensorDelay.name, effects, remeasured, warm, DELAY_PARAMETERS))
@@ -193,17 +200,20 @@ def _delay_candidate(
     have: Sequence[str],
     warm: Mapping[str, float],
     remeasure: Remeasurement,
+    measured: dict[tuple[tuple[str, float], ...], MeasuredSeries],
 ) -> tuple[Mapping[str, float], MeasuredSeries] | None:
     """The sensor-delay candidate's delays and the recording re-measured with them (the
     current effects taken off the pairs before the search; its score refits them on it);
     None when no delay is found after the first round (scored then already, it cannot
-    earn later)."""
+    earn later). The same delays as an earlier round's reuse its measurement
+    (``measured``: :func:`~wheel_rail_adhesion.analysis.fit.measure` is a function of
+    the samples and the delays alone)."""
     delays = find_delays(remeasure, series, effects, warm).delays
     if max(abs(d) for d in delays.values()) < MIN_DELAY:  # within the grid of zero:
         if have:
             return None
         return delays, series  # the same pairs, scored with the delays' parameters
-    remeasured = replace(
-        measure(samples, rig, config, axle=series.axle, delays=delays), changes=series.changes
-    )
-    return delays, remeasured
+    key = tuple(sorted(delays.items()))
+    if key not in measured:
+        measured[key] = measure(samples, rig, config, axle=series.axle, delays=delays)
+    return delays, replace(measured[key], changes=series.changes)
