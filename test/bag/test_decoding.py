@@ -8,7 +8,7 @@ import math
 from pathlib import Path
 
 import numpy as np
-from rosbags.rosbag2 import Reader
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 from wheel_rail_adhesion.bag.reader import open_recording
 from wheel_rail_adhesion.bag.writer import (
@@ -47,6 +47,44 @@ def test_a_recording_of_mixed_layouts_reads_as_message_by_message_sorted_by_stam
             messages.append(("/vehicle_speed", TWIST_STAMPED, stamp + 3 * 10**6, twist))
     bag = write_bag(tmp_path / "mixed", messages)
     recording = open_recording(bag)
+    assert list(recording.samples()) == _read_one_by_one(bag)
+    assert recording.skipped == {"/wheel_speed: non-finite velocity": 1}
+
+
+def test_messages_of_another_encoding_go_through_the_typestore(tmp_path: Path) -> None:
+    """Every seventh message in big-endian CDR (not the plain layout: rosbags' typestore
+    decodes it), the others little-endian (a run): the same samples as one by one."""
+    target = tmp_path / "endian"
+    topics = [("/wheel_speed", JOINT_STATE), ("/brake_torque", JOINT_STATE)]
+    topics.append(("/vehicle_speed", TWIST_STAMPED))
+    with Writer(target, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        connections = {t: writer.add_connection(t, m, typestore=STORE) for t, m in topics}
+        for i in range(60):
+            stamp = 10**18 + 5 * 10**6 * i
+            big = i % 7 == 3
+            messages = [
+                (
+                    "/wheel_speed",
+                    joint_state_message(stamp_ns=stamp, names=["w1"], velocity=[70.0 - i]),
+                ),
+                (
+                    "/brake_torque",
+                    joint_state_message(stamp_ns=stamp, names=["w1"], effort=[10.0 * i]),
+                ),
+                ("/vehicle_speed", twist_stamped_message(stamp_ns=stamp, linear_x=33.0)),
+            ]
+            for k, (topic, msg) in enumerate(messages):
+                raw = STORE.serialize_cdr(msg, connections[topic].msgtype, little_endian=not big)
+                writer.write(connections[topic], stamp + k, bytes(raw))
+    recording = open_recording(target)
+    assert recording.skipped == {}
+    assert list(recording.samples()) == _read_one_by_one(target)
+    assert len(list(recording.samples())) == 180
+
+
+def _read_one_by_one(bag: Path) -> list[Sample]:
+    """Every message decoded by the typestore in the bag's order, its finite entries as
+    samples, stably sorted by stamp."""
     expected: list[Sample] = []
     with Reader(bag) as reader:
         for connection, _, raw in reader.messages():
@@ -61,5 +99,4 @@ def test_a_recording_of_mixed_layouts_reads_as_message_by_message_sorted_by_stam
                 if math.isfinite(value):
                     expected.append(Sample(stamp, channel, axle, float(value)))
     expected.sort(key=lambda sample: sample.stamp)
-    assert list(recording.samples()) == expected
-    assert recording.skipped == {"/wheel_speed: non-finite velocity": 1}
+    return expected

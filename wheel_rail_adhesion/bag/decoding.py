@@ -173,15 +173,13 @@ def _decode_topic(
         left = np.ones(len(raws), dtype=bool)
         left[run.indices] = False
         rest = np.flatnonzero(left).tolist()
-    typestore = None
     for i in rest:
         rawdata = raws[i]
         try:
             fields = _decoded(rawdata, channel, contract)
         except CdrLayoutError:  # not the plain layout: the typestore decodes it
-            typestore = typestore or ros2_typestore()
             try:
-                message = typestore.deserialize_cdr(rawdata, connection.msgtype)
+                message = ros2_typestore().deserialize_cdr(rawdata, connection.msgtype)
             except SerdeError:
                 skipped[f"{topic}: undecodable message"] += 1
                 continue
