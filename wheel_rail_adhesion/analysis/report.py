@@ -293,10 +293,12 @@ def _write_markdown(path: Path, report: dict[str, Any]) -> None:
 
 def _plot_residuals(path: Path, analysis: Analysis, series: MeasuredSeries) -> None:
     """The residuals against each candidate's driver, before and after it, into ``path``."""
-    plt = _pyplot()
+    from matplotlib.figure import Figure
+
     names = [n for n in analysis.candidates if n in EFFECTS]
     height = 2.4 * len(names)  # [in]
-    fig, axes = plt.subplots(len(names), 1, figsize=(8, height), squeeze=False)
+    fig = Figure(figsize=(8, height))
+    axes = fig.subplots(len(names), 1, squeeze=False)
     # margins of 0.15 in above and 0.55 in below for the tick and axis labels, fixed:
     # tight_layout would measure every text first, which costs more than the panels
     fig.subplots_adjust(
@@ -314,7 +316,6 @@ def _plot_residuals(path: Path, analysis: Analysis, series: MeasuredSeries) -> N
         ax.set_ylabel("residual [-]")
         ax.legend(loc="upper right", fontsize=7)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def _plot_curves(
@@ -325,8 +326,10 @@ def _plot_curves(
     after: np.ndarray,
 ) -> None:
     """The measured pairs and the curves of the base and the final model into ``path``."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7, 4.5), layout="tight")
+    ax = fig.subplots()
     ax.plot(series.creepage, series.adhesion, ".", ms=2, color="0.6", label="measured")
     order = np.argsort(series.t)
     ax.plot(series.creepage[order], before[order], "-", lw=1, label="base model")
@@ -336,19 +339,7 @@ def _plot_curves(
     ax.set_xlabel("creepage s [-]")
     ax.set_ylabel("adhesion coefficient mu [-]")
     ax.legend()
-    fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def _pyplot() -> Any:
-    """matplotlib's pyplot on the file-only Agg backend (imported when a plot is drawn)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def summary_line(analysis: Analysis, out_dir: Path) -> str:

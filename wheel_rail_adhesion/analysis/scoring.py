@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor, Future
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,7 +32,7 @@ from wheel_rail_adhesion.analysis.fit import (
 )
 from wheel_rail_adhesion.analysis.workers import submit
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
-from wheel_rail_adhesion.physics.effects import Effect
+from wheel_rail_adhesion.physics.effects import Effect, SensorDelay
 
 Array = NDArray[np.float64]
 
@@ -40,14 +40,16 @@ Array = NDArray[np.float64]
 @dataclass(frozen=True)
 class Candidate:
     """One model to score: its name, its effects (the last one new), the series it is
-    fitted on, the earlier effects' fitted values to start from, and the parameters
-    fitted outside the least squares (delays) that its BIC counts."""
+    fitted on, the earlier effects' fitted values to start from, the parameters fitted
+    outside the least squares (delays) that its BIC counts, and the stamping delays [s]
+    the series was measured with (the sensor-delay candidate's parameters)."""
 
     name: str
     effects: Effect | Sequence[Effect] | None
     series: MeasuredSeries
     warm: Mapping[str, float] | None = None
     extra_parameters: int = 0
+    delays: Mapping[str, float] = field(default_factory=dict)
 
 
 def score_candidate(
@@ -146,7 +148,11 @@ def _score(
     series = candidate.series
     cv = math.sqrt(sum(fold_errors) / max(int(series.settled.sum()), 1))
     name = candidate.name
-    own = model.effect.parameters if model.effect is not None and name != "none" else ()
-    params = {p.name: fit.effect_parameters[p.name] for p in own}
     names = tuple(e.name for e in model.effects)
-    return CandidateScore(name, cv, fit.rmse, fit.bic, params, fit, series, names)
+    if name == SensorDelay.name:  # it acts on the stamps: its parameters are the delays
+        params, names = dict(candidate.delays), (*names, name)
+    else:
+        own = model.effect.parameters if model.effect is not None and name != "none" else ()
+        params = {p.name: fit.effect_parameters[p.name] for p in own}
+    delays = dict(candidate.delays)
+    return CandidateScore(name, cv, fit.rmse, fit.bic, params, fit, series, names, delays)

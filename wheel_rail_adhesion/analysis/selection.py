@@ -163,9 +163,11 @@ def _round(
     added = []
     for name in remaining:
         if name != SensorDelay.name:
-            scored.add(Candidate(name, [*effects, EFFECTS[name]], series, warm, extra))
+            candidate = Candidate(
+                name, [*effects, EFFECTS[name]], series, warm, extra, current.delays
+            )
+            scored.add(candidate)
             added.append(name)
-    delays = None
     if SensorDelay.name in remaining:
         assert remeasure is not None
         delayed = _delay_candidate(
@@ -173,22 +175,13 @@ def _round(
         )
         if delayed is not None:
             delays, remeasured = delayed
-            scored.add(Candidate(SensorDelay.name, effects, remeasured, warm, DELAY_PARAMETERS))
+            candidate = Candidate(
+                SensorDelay.name, effects, remeasured, warm, DELAY_PARAMETERS, delays
+            )
+            scored.add(candidate)
             added.append(SensorDelay.name)
     by_name = dict(zip(added, scored.scores(), strict=True))
-    scores: dict[str, CandidateScore] = {}
-    for name in remaining:
-        if name not in by_name:
-            continue
-        score = by_name[name]
-        if name == SensorDelay.name:
-            assert delays is not None
-            score.parameters, score.delays = dict(delays), dict(delays)
-            score.effects = (*have, SensorDelay.name)
-        else:
-            score.delays = current.delays
-        scores[name] = score
-    return scores
+    return {name: by_name[name] for name in remaining if name in by_name}
 
 
 def _delay_candidate(

@@ -28,11 +28,11 @@ T = TypeVar("T")
 WORKERS = 2
 """Worker processes of an analysis (this machine's cores; the main process mostly waits)."""
 
-PRELOAD = ("__main__", "wheel_rail_adhesion.analysis.report", "matplotlib.pyplot")
+PRELOAD = ("__main__", "wheel_rail_adhesion.analysis.report", "matplotlib.figure")
 """What the forkserver imports before it forks a worker: the command's main module (a
 worker runs it again, guarded, as ``__mp_main__``), the analysis with all it imports, and
-matplotlib's pyplot, so that the plots the workers draw last need not import it then (the
-server still finishes before the main process, which imports more)."""
+matplotlib's figures, so that the plots the workers draw last need not import them then
+(the server still finishes before the main process, which imports more)."""
 
 
 def start_workers(count: int = WORKERS) -> ProcessPoolExecutor:

@@ -27,6 +27,8 @@ _BASE = 4
 """Bytes of the encapsulation header; alignment counts from its end."""
 _U32 = struct.Struct("<I")
 _STAMP = struct.Struct("<iI")
+_STAMP_BYTES = (_BASE, _BASE + _STAMP.size)
+"""Byte range of ``header.stamp``: the header is the first field of every input message."""
 _TWIST = struct.Struct("<6d")
 _JOINT_ARRAYS = ("position", "velocity", "effort")
 """The float64 sequences of a JointState after name[], in declaration order."""
@@ -70,24 +72,28 @@ class Layout:
 def joint_state_fields(raw: bytes | memoryview, array: str) -> JointStateFields:
     """``header.stamp``, ``name[]`` and the float64 array ``array`` (``position``,
     ``velocity`` or ``effort``) of a serialised ``sensor_msgs/msg/JointState``."""
-    data, layout = _joint_state(raw, array)
-    sec, nanosec = _STAMP.unpack_from(data, layout.stamp)
-    values = list(struct.unpack_from(f"<{layout.count}d", data, layout.values))
-    return JointStateFields(sec, nanosec, list(layout.names), values)
+    data = _little_endian(raw)
+    sec, nanosec, names, (pos, count), _ = _joint_state(data, array)
+    return JointStateFields(sec, nanosec, names, list(struct.unpack_from(f"<{count}d", data, pos)))
 
 
 def joint_state_layout(raw: bytes | memoryview, array: str) -> Layout:
     """The :class:`Layout` of a serialised ``sensor_msgs/msg/JointState``, the float64
     array ``array`` as its values."""
-    return _joint_state(raw, array)[1]
+    data = _little_endian(raw)
+    _, _, names, values, arrays = _joint_state(data, array)
+    return Layout(len(data), _BASE, *values, (_STAMP_BYTES, *arrays), tuple(names))
 
 
-def _joint_state(raw: bytes | memoryview, array: str) -> tuple[bytes, Layout]:
+def _joint_state(
+    data: bytes, array: str
+) -> tuple[int, int, list[str], tuple[int, int], list[tuple[int, int]]]:
+    """(stamp sec, nanosec, name[], (offset, count) of ``array``'s float64s, the byte
+    ranges of all three arrays) of a JointState's little-endian CDR ``data``."""
     if array not in _JOINT_ARRAYS:
         raise ValueError(f"JointState has no float64 array {array!r}; it has {_JOINT_ARRAYS}")
-    data = _little_endian(raw)
     try:
-        _, _, _, pos = _header(data)
+        sec, nanosec, _, pos = _header(data)
         (count,) = _U32.unpack_from(data, _aligned(pos, 4))
         pos = _aligned(pos, 4) + 4
         names = []
@@ -108,32 +114,34 @@ def _joint_state(raw: bytes | memoryview, array: str) -> tuple[bytes, Layout]:
         raise CdrLayoutError(f"not a JointState's CDR layout: {err}") from None
     if pos > len(data):
         raise CdrLayoutError(f"JointState's arrays overrun its {len(data)} CDR bytes")
-    stamp = (_BASE, _BASE + _STAMP.size)
-    layout = Layout(len(data), _BASE, *values, (stamp, *arrays), tuple(names))
-    return data, layout
+    return sec, nanosec, names, values, arrays
 
 
 def twist_linear_x(raw: bytes | memoryview) -> tuple[int, int, float]:
     """(``header.stamp.sec``, ``.nanosec``, ``twist.linear.x`` [m/s]) of a serialised
     ``geometry_msgs/msg/TwistStamped``."""
-    data = _little_endian(raw)
-    layout = twist_layout(data)
-    sec, nanosec = _STAMP.unpack_from(data, layout.stamp)
-    return sec, nanosec, _TWIST.unpack_from(data, layout.values)[0]
+    sec, nanosec, _, x = _twist(_little_endian(raw))
+    return sec, nanosec, x
 
 
 def twist_layout(raw: bytes | memoryview) -> Layout:
     """The :class:`Layout` of a serialised ``geometry_msgs/msg/TwistStamped``, its value
     ``twist.linear.x``."""
     data = _little_endian(raw)
+    pos = _twist(data)[2]
+    return Layout(len(data), _BASE, pos, 1, (_STAMP_BYTES, (pos, pos + _TWIST.size)), ())
+
+
+def _twist(data: bytes) -> tuple[int, int, int, float]:
+    """(stamp sec, nanosec, offset of the twist, ``twist.linear.x``) of a TwistStamped's
+    little-endian CDR ``data``."""
     try:
-        _, _, _, pos = _header(data)
+        sec, nanosec, _, pos = _header(data)
         pos = _aligned(pos, 8)
-        _TWIST.unpack_from(data, pos)  # linear, angular: all six
+        twist = _TWIST.unpack_from(data, pos)  # linear, angular: all six
     except (struct.error, UnicodeDecodeError) as err:
         raise CdrLayoutError(f"not a TwistStamped's CDR layout: {err}") from None
-    stamp = (_BASE, _BASE + _STAMP.size)
-    return Layout(len(data), _BASE, pos, 1, (stamp, (pos, pos + _TWIST.size)), ())
+    return sec, nanosec, pos, twist[0]
 
 
 def header_fields(raw: bytes | memoryview) -> tuple[int, int, str]:

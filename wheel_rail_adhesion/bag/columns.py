@@ -59,7 +59,7 @@ def read_run(raws: Sequence[bytes], layout_of: Callable[[bytes], Layout]) -> Run
     nanosec = _column(block, layout.stamp + 4, 4).view("<u4")[:, 0]
     stamps = sec.astype(np.float64) + nanosec.astype(np.float64) * 1e-9
     values = _column(block, layout.values, 8 * layout.count).view("<f8")
-    return Run(indices, stamps, values.astype(np.float64), layout.names)
+    return Run(indices, stamps, values, layout.names)
 
 
 def _column(block: NDArray[np.uint8], offset: int, size: int) -> NDArray[np.uint8]:

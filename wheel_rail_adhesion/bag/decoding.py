@@ -113,9 +113,7 @@ class _SampleTable:
         """Samples of one entry of a run of messages (stamps [s], bag places, values)."""
         n = len(stamps)
         source = self._source(channel, axle)
-        self._columns.append(
-            (stamps, ordinals, np.full(n, entry), np.full(n, source), values.astype(np.float64))
-        )
+        self._columns.append((stamps, ordinals, np.full(n, entry), np.full(n, source), values))
 
     def add(self, sample: Sample, ordinal: int, entry: int) -> None:
         """One sample decoded message by message."""
@@ -166,10 +164,10 @@ def _decode_topic(
     arrays, the others one by one (the typestore decodes what is not the plain layout)."""
     topic = connection.topic
     run = read_run(raws, _LAYOUT_OF[channel]) if contract else None
-    places = np.asarray(ordinals, dtype=np.int64)
     rest: Sequence[int] = range(len(raws))
     if run is not None:
-        _add_run(run, places[run.indices], channel, topic, table, skipped)
+        places = np.asarray(ordinals, dtype=np.int64)[run.indices]
+        _add_run(run, places, channel, topic, table, skipped)
         left = np.ones(len(raws), dtype=bool)
         left[run.indices] = False
         rest = np.flatnonzero(left).tolist()

@@ -102,8 +102,8 @@ creepage returns to the bound's or to a falling-branch creepage seen before, the
 the drift (the decline and the recovery); over creepages seen for the first time nothing
 does. On the matrix's sweeps 2 % lifted the thermal sweeps' coverage (T25 80 -> 90 %) and
 three more sweeps failed the sharpness bound; 5 % put the clean sweeps' sigma at ~10 %.
-1.2 % before the work spread (:data:`WORK_SPREAD`) carried the heating that it covered in
-part: 1.1 % with it (1.0 % cost the WSP cycling run T16 coverage 90 -> 87 %)."""
+Beside the work spread (:data:`WORK_SPREAD`), which carries the heating, 1.1 %: 1.0 %
+costs the WSP cycling run T16 coverage (90 -> 87 %)."""
 WORK_SPREAD = 0.006
 """Relative std a bracketed peak gains per unit of the frictional work per unit normal load
 since the rails last showed it [1/m]: the integral of |mu| |s| V dt. Frictional heating
