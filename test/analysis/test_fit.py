@@ -11,7 +11,9 @@ from conftest import BAGS, recording_samples, rig_of
 from wheel_rail_adhesion.analysis.fit import (
     TRANSITION,
     CreepModel,
-    fit_model,
+    Fit,
+    MeasuredSeries,
+    finish_fit,
     measure,
 )
 from wheel_rail_adhesion.analysis.gates import choose_effect
@@ -38,7 +40,7 @@ def curve():
 
 
 def test_base_fit_recovers_the_recorded_curve(series, curve) -> None:
-    fit = fit_model(CreepModel(curve), series, "none")
+    fit = _base_fit(curve, series)
     assert fit.rmse < 0.004  # the noise level of the measured adhesion
     params = curve.as_dict(fit.law_u)
     assert 0.35 < params["mu0"] < 0.5
@@ -66,7 +68,7 @@ def test_no_effect_in_a_clean_recording(series, curve) -> None:
 def test_a_synthetic_effect_is_named_and_halves_the_held_out_error(
     series, curve, name, true
 ) -> None:
-    base_fit = fit_model(CreepModel(curve), series, "none")
+    base_fit = _base_fit(curve, series)
     model = CreepModel(curve, EFFECTS[name])
     z = np.concatenate(
         [base_fit.law_u, [p.to_unbounded(true[p.name]) for p in model.effect_parameters]]
@@ -92,7 +94,7 @@ def test_the_batched_jacobian_is_the_finite_difference_of_the_prediction(series,
 
     split = replace(series, changes=(float(series.t[len(series) // 2]),))
     model = CreepModel(curve, [EFFECTS["creepage_offset"], EFFECTS["cleaning"]], n_segments=2)
-    law = fit_model(CreepModel(curve), series, "none").law_u
+    law = _base_fit(curve, series).law_u
     effects = {"creepage_offset": 1e-3, "cleaning_gain": 0.4, "cleaning_energy": 2e5}
     effects["recontamination_time"] = 3.0
     z = np.concatenate(
@@ -184,3 +186,9 @@ def test_analyze_reads_its_params_as_the_replay_does(tmp_path) -> None:
     with pytest.raises(ValueError, match=r"model_noise = -1\.0 below its minimum"):
         run_analysis(BAGS / NAME, params=estimator_only, out_dir=tmp_path / "bad")
     assert not (tmp_path / "bad").exists()
+
+
+def _base_fit(curve: CreepCurve, series: MeasuredSeries) -> Fit:
+    """The base model (the law alone) fitted on all of ``series``."""
+    model = CreepModel(curve)
+    return finish_fit(model, series, "none", model.fit(series))

@@ -313,18 +313,6 @@ def _bic(residual: Array, k: int) -> float:
     return n * math.log(max(float(residual @ residual) / n, 1e-300)) + k * math.log(n)
 
 
-def fit_model(
-    model: CreepModel,
-    series: MeasuredSeries,
-    name: str,
-    warm: Mapping[str, float] | None = None,
-    extra_parameters: int = 0,
-) -> Fit:
-    """Fit on all data and report in-sample RMSE and BIC (``extra_parameters``: fitted
-    outside the least squares, e.g. delays)."""
-    return finish_fit(model, series, name, model.fit(series, warm=warm), extra_parameters)
-
-
 def finish_fit(
     model: CreepModel, series: MeasuredSeries, name: str, z: Array, extra_parameters: int = 0
 ) -> Fit:
