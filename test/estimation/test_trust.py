@@ -24,6 +24,7 @@ from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
     EFFECT_LIFT_SPREAD,
+    FALLEN_SPREAD,
     FORGOTTEN_BOUND_SPREAD,
     RECOVERY_SPREAD,
     WORK_SPREAD,
@@ -248,7 +249,8 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
     """A change flagged at s = 0.3, past a bracketed peak of 0.3, on a falling branch that
     then transmits ``factor`` times what it did: as much (a false flag: the peak stays),
     30 % more (the peak rises by as much, sigma carries the rise) or 40 % less (the
-    surface is forgotten, the model speaks). A rise while the creepage came down to
+    surface is forgotten; the limit is held at the old peak 40 % down, where the model lies
+    above it). A rise while the creepage came down to
     ``s`` = 0.2 cannot tell: forgotten too, but sigma reaches the forgotten bound until the
     creepage has come down to it. Until the verdict, sigma carries the move."""
     g = _bracketed_and_held()
@@ -274,7 +276,12 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
     else:
         assert not g.demonstrated.bracketed
         assert g.demonstrated.value < 0.3
-        assert after.adhesion_limit == pytest.approx(lim.adhesion_limit)
+        if s < 0.3:
+            assert after.adhesion_limit == pytest.approx(lim.adhesion_limit)
+        else:  # fell: held at the old peak times the branch's fall, the model above it
+            assert after.adhesion_limit == pytest.approx(factor * before.adhesion_limit, rel=0.02)
+            fall = (1.0 - factor) * after.adhesion_limit
+            assert after.adhesion_limit_std == pytest.approx(FALLEN_SPREAD * fall)
         low = LimitEstimate(0.15, 0.005, 0.01, 0.001)  # a model far below the old peak
         gap = before.adhesion_limit - low.adhesion_limit  # up to the forgotten bound, about
         held = g.publish(low).limit.adhesion_limit_std
@@ -286,6 +293,10 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
             assert g.publish(low).limit.adhesion_limit_std < 0.5 * FORGOTTEN_BOUND_SPREAD * gap
         else:  # fell: the falling branch showed the surface is not as it was
             assert held == pytest.approx(fresh)
+            for i, s_down in enumerate(np.linspace(s, 0.01, 30)):  # down to the old peak's
+                mu = factor * _curve(float(s_down))
+                g.observe(measurement(6.0 + 0.02 * i, float(s_down), mu), 1.0, False)
+            assert g.publish(lim).limit.adhesion_limit == pytest.approx(lim.adhesion_limit)
 
 
 def test_a_change_flagged_before_any_bracket_forgets_at_once() -> None:

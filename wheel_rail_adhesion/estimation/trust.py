@@ -54,7 +54,9 @@ peak, where the falling branch tells (:mod:`~wheel_rail_adhesion.estimation.flag
 as high as before, the flag was false and the peak stays; risen, the peak rises by as much
 and sigma carries the rise (as a recovery, above); fallen, or unknown (a creepage that
 came down across the flag, where the branch's own slope lifts |mu|), the surface is
-forgotten; until then, sigma carries the move the readings since the flag show. Where the
+forgotten; until then, sigma carries the move the readings since the flag show. A fallen
+surface's peak lies about as far below the old one as the branch fell: the limit is held
+there (:data:`FALLEN_SPREAD`) until the data locate the new peak. Where the
 data cannot tell whether the surface changed, it is forgotten, but sigma reaches the bound
 it forgot until the creepage is back at the bound's (:data:`FORGOTTEN_BOUND_SPREAD`): a
 change flagged on the rising branch below the bound's creepage (a release, a slip
@@ -135,6 +137,16 @@ rising branch: 0.5 lifts the coverage of the sweep whose release was flagged, T1
 94.5 %, 0.6 to 99.8 % (the WSP cycling run T16 90 -> 98.5 %; accept part: A17 93 -> 96 %);
 no run's coverage falls. For an unknown verdict too: the thermal sweep T24, flagged as it
 cooled on the way down, 88 -> 100 %; no other run changes."""
+FALLEN_SPREAD = 0.5
+"""Relative std of the published limit per unit of the relative fall of the falling branch
+across a flagged change [-] while the limit is held at the fallen peak
+(:class:`_Fallen`). Polach's curve scales with f at the peak and beyond alike, so the
+peak falls with the branch; between Polach's (2005) wet and dry sets on the rig's contact
+it moves by x1.78 where the branch at s = 0.05-0.3 moves by x1.28-1.83: in log terms the
+peak moves 1-2.3 times as far as the branch, so the fallen peak, the old peak times the
+branch's ratio, is the highest the new surface's peak lies at, about. Chosen on the matrix's
+tune part: the dry-to-wet sweep T12 (branch ratio 0.67, the wet peak 15 % below the
+fallen peak) keeps 99.8 % coverage with 0.5; no other run is judged to have fallen."""
 EFFECT_LIFT_SPREAD = 1.0
 """Std of the published limit per unit of the relative change of the effects' friction
 scale since the data last showed the curve [-]: that change is the effect model's word
@@ -210,6 +222,34 @@ class _Forgotten:
         return s * REVISIT_BAND >= self.creepage
 
 
+@dataclass(frozen=True, slots=True)
+class _Fallen:
+    """A bracketed peak a flagged change was judged to have lowered (:data:`Verdict.FELL`):
+    the old peak times the falling branch's ``ratio`` [-] across the flag (``peak`` [-]),
+    and the old bound's |s| [-]. Until the data locate the new peak (a new bracket, or the
+    creepage back down at the old bound's, where the rising branch shows it), the published
+    limit is held at or below it: a model re-opened on the new surface's falling branch
+    alone keeps the old peak's friction (a dry peak 75 % above the wet one)."""
+
+    peak: float
+    ratio: float
+    creepage: float
+
+    def located(self, s: float, bracketed: bool) -> bool:
+        """Whether creepage ``s`` [-] (or a new ``bracketed`` peak) locates the new peak."""
+        return bracketed or s <= self.creepage * REVISIT_BAND
+
+    def hold(self, lim: LimitEstimate, bound: float) -> LimitEstimate:
+        """``lim`` held at the fallen peak (never below the demonstrated ``bound`` [-]),
+        with :data:`FALLEN_SPREAD`'s sigma, where it lies above it."""
+        cap = max(self.peak, bound)
+        if abs(lim.adhesion_limit) <= cap:
+            return lim
+        sign = -1.0 if lim.adhesion_limit < 0 else 1.0
+        std = FALLEN_SPREAD * (1.0 - self.ratio) * cap
+        return LimitEstimate(sign * cap, std, lim.optimal_creepage, lim.optimal_creepage_std)
+
+
 class LimitGuard:
     """The checks of one axle (module docstring): the largest creepage and the adhesion
     seen since the last change of surface, and the NIS window of the leading law filter.
@@ -225,6 +265,7 @@ class LimitGuard:
         self._flagged = FlaggedChange(DEMONSTRATION_RUN)
         self._shown_scale = 1.0  # the effects' friction scale when the data last showed it
         self._forgotten: _Forgotten | None = None  # FORGOTTEN_BOUND_SPREAD
+        self._fallen: _Fallen | None = None  # FALLEN_SPREAD
 
     def reset(self) -> None:
         """Forget everything (a time jump)."""
@@ -236,6 +277,7 @@ class LimitGuard:
         """Forget what the old surface showed (a change of surface)."""
         self.demonstrated.reset()
         self._forgotten = None
+        self._fallen = None
         self.peak_creepage_seen = 0.0
         self._recent_creepage.clear()
         self._flagged.close()
@@ -259,6 +301,10 @@ class LimitGuard:
         self._see_creepage(m)
         if self._forgotten is not None and self._forgotten.reached(abs(m.creepage)):
             self._forgotten = None  # back at the forgotten bound's creepage: the data tell
+        if self._fallen is not None and self._fallen.located(
+            abs(m.creepage), self.demonstrated.bracketed
+        ):
+            self._fallen = None
         shown_at = self.demonstrated.shown_at
         self.demonstrated.add(base)
         verdict = self._flagged.add(m.stamp, abs(m.creepage), abs(base.adhesion))
@@ -294,7 +340,11 @@ class LimitGuard:
         if verdict is Verdict.UNKNOWN:
             self._forget_keeping_bound(above=True)  # until the creepage comes down to it
         elif verdict is Verdict.FELL:
+            d = self.demonstrated
+            peak = (d.value + DEMONSTRATION_SIGMAS * d.sigma) * d.recovery * d.decline
+            fallen = _Fallen(peak * ratio, ratio, d.creepage)
             self.forget_surface()
+            self._fallen = fallen  # the new peak lies about as far below
         elif verdict is Verdict.ROSE:
             self.demonstrated.rise(ratio, s)
 
@@ -312,19 +362,21 @@ class LimitGuard:
         then :func:`trusted_limit`), checked on the base curve and scaled back by the
         effects' ``friction_scale`` [-] now (:meth:`observe`). While a flagged change is
         judged, sigma carries the move of the falling branch across it; after a change
-        flagged on the rising branch, the gap up to the bound it forgot."""
+        flagged on the rising branch, the gap up to the bound it forgot; after a fall, the
+        limit is held at the fallen peak until the data locate the new one."""
         d = self.demonstrated
         base = lim.scaled(1.0 / friction_scale)
         widened = widen_for_extrapolation(base, d.value, self.peak_creepage_seen, d.peak_unlocated)
         trusted = trusted_limit(widened, self.demonstrated, self.consistency)
+        limit = trusted.limit if self._fallen is None else self._fallen.hold(trusted.limit, d.value)
         lift = friction_scale / self._shown_scale - 1.0  # the effects' word alone
         pending = self._flagged.pending_move  # a flagged change not yet judged
         relative = math.hypot(EFFECT_LIFT_SPREAD * lift, pending)
-        spread = relative * friction_scale * trusted.limit.adhesion_limit
+        spread = relative * friction_scale * limit.adhesion_limit
         if self._forgotten is not None:
-            gap = max(self._forgotten.value - abs(trusted.limit.adhesion_limit), 0.0)
+            gap = max(self._forgotten.value - abs(limit.adhesion_limit), 0.0)
             spread = math.hypot(spread, FORGOTTEN_BOUND_SPREAD * gap * friction_scale)
-        return TrustedLimit(trusted.limit.scaled(friction_scale, spread), trusted.mismatch)
+        return TrustedLimit(limit.scaled(friction_scale, spread), trusted.mismatch)
 
 
 def _on_base_curve(m: AdhesionMeasurement, friction_scale: float) -> AdhesionMeasurement:
