@@ -200,15 +200,13 @@ def summary_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -
 
 def write_figure(rows: Sequence[Row], path: Path, *, title: str) -> None:
     """Median error, coverage and sigma/limit per scenario, the thresholds drawn in."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: no global backend, nothing to close
 
     n = max(len(rows), 1)
     x = list(range(len(rows)))
     colours = ["tab:green" if r["passed"] else "tab:red" for r in rows]
-    fig, axes = plt.subplots(3, 1, figsize=(max(8.0, 0.16 * n + 3.0), 9.0), sharex=True)
+    fig = Figure(figsize=(max(8.0, 0.16 * n + 3.0), 9.0))
+    axes = fig.subplots(3, 1, sharex=True)
     panels = (
         ("median_error", "median |error| / limit [%]", MEDIAN_ERROR_MAX, None),
         ("coverage", "truth inside ±2σ [%]", COVERAGE_MIN, None),
@@ -229,4 +227,3 @@ def write_figure(rows: Sequence[Row], path: Path, *, title: str) -> None:
     axes[-1].set_xticklabels([str(r["name"]).split("-")[0] for r in rows], rotation=90, fontsize=6)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -120,15 +120,11 @@ def write_report(runs: Sequence[LoopRun], out: str | Path) -> dict[str, Path]:
 def write_figure(runs: Sequence[LoopRun], path: Path) -> None:
     """Per scenario (rows): creepage |s| with the true optimum, and adhesion |mu| with the
     true limit mu_max and the estimated limit, over time per controller (columns)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: no global backend, nothing to close
 
     scenarios = list(dict.fromkeys(run.scenario for run in runs))
-    fig, axes = plt.subplots(
-        2 * len(scenarios), len(CONTROLLERS), figsize=(15, 4.2 * len(scenarios)), squeeze=False
-    )
+    fig = Figure(figsize=(15, 4.2 * len(scenarios)))
+    axes = fig.subplots(2 * len(scenarios), len(CONTROLLERS), squeeze=False)
     for run in runs:
         row, col = 2 * scenarios.index(run.scenario), CONTROLLERS.index(run.controller)
         tr = run.trace
@@ -158,4 +154,3 @@ def write_figure(runs: Sequence[LoopRun], path: Path) -> None:
         ax.legend(fontsize=6, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
-    plt.close(fig)
