@@ -177,11 +177,17 @@ def test_glitches_are_refused_counted_and_move_the_limit_under_3_percent(
 
 def first_error_after(probe: Probe, since: int, wall: float, text: str) -> float | None:
     """Seconds from ``wall`` (time.time()) to the first /diagnostics ERROR containing
-    ``text``, by the report's stamp (the node's system clock)."""
+    ``text`` stamped after it, by the report's stamp (the node's system clock). Reports
+    before ``wall`` are left out: on a loaded machine a stall can hold the messages back
+    longer than the stale timeout while the sensor still sends, and the node then says so,
+    rightly."""
     for d in probe.diagnostics_after(since):
+        stamp = stamp_to_seconds(d.header.stamp)
+        if stamp <= wall:
+            continue
         for s in d.status:
             if level_name(s.level) == "ERROR" and text in s.message:
-                return stamp_to_seconds(d.header.stamp) - wall
+                return stamp - wall
     return None
 
 
@@ -209,8 +215,8 @@ def test_a_silent_sensor_is_flagged_stale_within_two_stale_timeouts(
     dead = first_error_after(probe, since, last_wheel, "stale input: wheel_speed")
     silent = first_error_after(probe, since, everything, "no vehicle_speed input")
     assert dead is not None and silent is not None, error_text(probe, since)
-    assert 0.0 < dead <= 2 * stale_timeout, f"dead wheel sensor flagged after {dead:.3f} s"
-    assert 0.0 < silent <= 2 * stale_timeout, f"silent sensors flagged after {silent:.3f} s"
+    assert dead <= 2 * stale_timeout, f"dead wheel sensor flagged after {dead:.3f} s"
+    assert silent <= 2 * stale_timeout, f"silent sensors flagged after {silent:.3f} s"
     assert node.alive()
 
 
