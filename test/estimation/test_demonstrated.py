@@ -1,12 +1,18 @@
 """The demonstrated adhesion: a lower bound of the peak that one glitch cannot raise, held
-along the falling branch, restarted at another speed and where the rails no longer
-transmit it."""
+along the falling branch, aged with the vehicle speed, restarted beyond a band of speed and
+where the rails no longer transmit it."""
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
-from wheel_rail_adhesion.estimation.demonstrated import DemonstratedAdhesion
+from wheel_rail_adhesion.estimation.demonstrated import (
+    SPEED_BAND,
+    SPEED_SENSITIVITY,
+    DemonstratedAdhesion,
+)
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 
 SIGMA_MU = 1e-3
@@ -35,5 +41,10 @@ def test_demonstrated_adhesion_restarts_at_another_speed_and_when_not_transmitte
     for i in range(5):  # back at s = 0.02 and 10 % short of it: no longer transmitted
         d.add(measurement(0.4 + 0.02 * i, 0.02, 0.36))
     assert d.value == pytest.approx(0.36 - 2 * SIGMA_MU)
-    d.add(measurement(1.0, 0.02, 0.30, speed=33.3 * 1.1))  # 10 % faster: starts again
-    assert d.value == 0.0
+    bound = d.value
+    assert d.speed_spread() == 0.0
+    d.add(measurement(1.0, 0.02, 0.30, speed=33.3 * 1.1))  # 10 % faster: held, with a spread
+    assert d.value == bound
+    assert d.speed_spread() == pytest.approx(SPEED_SENSITIVITY * math.log(1.1))
+    d.add(measurement(1.02, 0.02, 0.30, speed=33.3 * (1.0 + SPEED_BAND) * 1.01))  # beyond
+    assert d.value == 0.0  # the band: starts again

@@ -16,6 +16,7 @@ from wheel_rail_adhesion.estimation.consistency import InnovationConsistency
 from wheel_rail_adhesion.estimation.demonstrated import (
     DEMONSTRATION_RUN,
     RECOVERY_MIN,
+    SPEED_SENSITIVITY,
     DemonstratedAdhesion,
 )
 from wheel_rail_adhesion.estimation.extrapolation import UNLOCATED_SPREAD
@@ -169,6 +170,33 @@ def test_a_bracket_ages_with_the_frictional_work_done_since_it_was_shown() -> No
     extra *= sigma_fast.adhesion_limit**2
     gained = sigma_fast.adhesion_limit_std**2 - sigma_slow.adhesion_limit_std**2
     assert gained == pytest.approx(extra, rel=1e-6)
+
+
+def test_a_bracket_held_while_the_vehicle_slows_carries_the_speed_in_sigma() -> None:
+    """The same sweep past the peak, then 1 s at s = 0.3 at the sweep's speed or while the
+    vehicle slows by 20 % (a braking test): the bracket holds in both, and the slowing one's
+    sigma carries SPEED_SENSITIVITY of the log of the speed change on top (less the work
+    spread of the slower sliding)."""
+    held, slowed = DemonstratedAdhesion(), DemonstratedAdhesion()
+    creepages = np.linspace(0.001, 0.3, 200)
+    _sweep(held, creepages)
+    _sweep(slowed, creepages)
+    for i, factor in enumerate(np.linspace(1.0, 0.8, 50)):
+        t, mu = 4.0 + 0.02 * i, _curve(0.3)
+        held.add(measurement(t, 0.3, mu))
+        slowed.add(measurement(t, 0.3, mu, speed=33.3 * float(factor)))
+    assert held.bracketed and slowed.bracketed
+    assert slowed.speed_spread() == pytest.approx(SPEED_SENSITIVITY * abs(math.log(0.8)))
+    lim = LimitEstimate(0.28, 0.01, 0.01, 0.001)
+    consistency = InnovationConsistency(GATE)
+    steady = trusted_limit(lim, held, consistency).limit
+    braked = trusted_limit(lim, slowed, consistency).limit
+    assert braked.adhesion_limit == steady.adhesion_limit
+    gained = braked.adhesion_limit_std**2 - steady.adhesion_limit_std**2
+    work = WORK_SPREAD**2 * (slowed.work_age() ** 2 - held.work_age() ** 2)  # slower: less
+    expected = (slowed.speed_spread() ** 2 + work) * braked.adhesion_limit**2
+    assert gained == pytest.approx(expected, rel=1e-6)
+    assert gained > 0.5 * (slowed.speed_spread() * braked.adhesion_limit) ** 2
 
 
 def _guard_past_the_peak() -> LimitGuard:

@@ -5,7 +5,8 @@ is at least that (:class:`DemonstratedAdhesion`, a lower bound one glitch cannot
 Once the creepage has gone on past the bound's creepage and the adhesion fell short of
 it, the data bracket the peak; the falling branch then tells whether the surface has risen
 since (cleaned by the sliding) or declined (heated), and the bracket ages with the time
-and the frictional work since the rails last showed the surface. How the published limit
+and the frictional work since the rails last showed the surface, and with the change of the
+vehicle speed since (the friction depends on the sliding speed). How the published limit
 uses all this is :mod:`~wheel_rail_adhesion.estimation.trust`'s.
 """
 
@@ -24,10 +25,22 @@ DEMONSTRATION_SIGMAS = 2.0
 DEMONSTRATION_RUN = 3
 """Measurements in a row the demonstrated adhesion is the smallest of [-]: one glitch of
 the torque channel does not raise the bound."""
-SPEED_BAND = 0.05
-"""Relative change of the vehicle speed after which the demonstrated adhesion restarts [-]:
-a 5 % change of speed moves Polach's wet-set limit by ~1 % (B = 0.2 s/m at the peak's
-sliding speed), within the clean-case error."""
+SPEED_SENSITIVITY = 0.2
+"""Relative std the bound gains per unit of |ln(V / V_shown)|, the log of the vehicle speed
+over the one at which the rails last showed it [-]: the friction depends on the sliding
+speed (and wet friction on the speed itself), so the peak moves with the speed; on
+Polach's (2005) dry and wet sets on the rig's contact d ln(mu_max)/d ln(V) is -0.13 at
+80 km/h to -0.20 at 300 km/h, and 0.2 is the largest of these
+(:meth:`DemonstratedAdhesion.speed_spread`)."""
+SPEED_BAND = 0.5
+"""Relative change of the vehicle speed, from the one the bound was first shown at, after
+which the demonstrated adhesion restarts [-]: at half or 1.5 times the speed the bound's
+speed spread (:data:`SPEED_SENSITIVITY`) has reached 8-14 %. Chosen on the matrix's tune
+part: with a restart at 5 % (every ~0.4 s of hard braking at 80 km/h) the braking sweeps
+lost their bracket and the model's sigma spoke alone (the thermal sweep with speed
+dependence T40 83 % coverage, the torque-late sweep with speed dependence T46 68 %); with
+0.5 both reach 100 % (T43, cleaning with speed dependence, 46 -> 58 %; 0.25: 20 %),
+and 1.0 changes nothing more."""
 REVISIT_BAND = 1.25
 """Creepages within this factor of the one where the bound was shown revisit it [-]."""
 REVISIT_SHORTFALL = 0.03
@@ -55,6 +68,7 @@ class DemonstratedAdhesion:
 
     def __init__(self) -> None:
         self.work = 0.0  # frictional work per unit normal load so far [m]
+        self.speed = math.nan  # the newest measurement's |V| [m/s]
         self.reset()
 
     def reset(self) -> None:
@@ -67,6 +81,7 @@ class DemonstratedAdhesion:
         self.bracketed = False  # the adhesion fell short of the bound beyond its creepage
         self._risen_beyond = False  # the bound was raised beyond a bracketed peak's creepage
         self.shown_at = math.nan  # when the rails last showed the bound [s]
+        self.shown_speed = math.nan  # at which vehicle speed |V| [m/s]
         self.shown_work = math.nan  # the frictional work done by then [m]
         self.stamp = math.nan  # the newest measurement's [s]
         self.drift_rate = 0.0  # relative rate the surface has been seen to move at [1/s]
@@ -176,6 +191,14 @@ class DemonstratedAdhesion:
     def _mark_shown(self, stamp: float) -> None:
         """The rails showed the surface at ``stamp`` [s]: both ages restart."""
         self.shown_at, self.shown_work = stamp, self.work
+        self.shown_speed = self.speed
+
+    def speed_spread(self) -> float:
+        """Relative move [-] the peak may have made with the vehicle speed since the rails
+        last showed the bound (:data:`SPEED_SENSITIVITY`); 0 before any bound."""
+        if not self.shown_speed > 0.0 or not self.speed > 0.0:
+            return 0.0
+        return SPEED_SENSITIVITY * abs(math.log(self.speed / self.shown_speed))
 
     def _track_recovery(self, s: float, mu: float, sigma: float) -> None:
         """While bracketed: the falling branch's lowest point, and by how much the rails
@@ -196,6 +219,7 @@ class DemonstratedAdhesion:
         if not abs(m.vehicle_speed - self._speed) <= SPEED_BAND * abs(self._speed):
             self.reset()  # another speed (or the first measurement): another limit
             self._speed = m.vehicle_speed
+        self.speed = abs(m.vehicle_speed)
         sigma = math.sqrt(max(m.adhesion_var, 0.0))
         s = abs(m.creepage)
         self._add_work(m)

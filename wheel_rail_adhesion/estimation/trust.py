@@ -37,11 +37,12 @@ published limit consistent with what the measurements themselves show:
   (:attr:`~.demonstrated.DemonstratedAdhesion.drift_rate`: a cleaned surface at rest may
   return as fast). Otherwise a model limit whose 2-sigma band does not reach the bound is
   refuted, and the refuted gap goes into sigma (the peak may lie higher still). The bound
-  holds at the speed it was shown at (the friction depends on the sliding speed, wet
-  friction on the speed itself): it restarts when the speed leaves a band of
-  +-:data:`~.demonstrated.SPEED_BAND`, and when the rails, back at the creepage where they
-  showed it, no longer transmit it (a gradual change no detector flags: heating, returning
-  water).
+  ages with the vehicle speed too (the friction depends on the sliding speed, wet friction
+  on the speed itself): sigma carries as much as Polach's peak moves with the log of the
+  speed since the rails last showed it (:data:`~.demonstrated.SPEED_SENSITIVITY`); it
+  restarts when the speed leaves a band of +-:data:`~.demonstrated.SPEED_BAND`, and when
+  the rails, back at the creepage where they showed it, no longer transmit it (a gradual
+  change no detector flags: heating, returning water).
 - Innovation consistency (:mod:`~wheel_rail_adhesion.estimation.consistency`): a window
   of normalised innovations squared above the time-average NIS test's bound says the model
   does not fit; sigma is scaled by the root of the mean NIS, and comes back when the window
@@ -183,6 +184,7 @@ def trusted_limit(
             + (RECOVERY_SPREAD * (recovery - 1.0)) ** 2
             + (1.0 - decline) ** 2
             + demonstrated.drift() ** 2
+            + demonstrated.speed_spread() ** 2
         )
         spread = math.hypot(DEMONSTRATION_SIGMAS * demonstrated.sigma, relative * peak)
         out = LimitEstimate(
@@ -197,7 +199,7 @@ def trusted_limit(
     if gap > 0.0:
         value = bound
         spread = REFUTED_SPREAD * gap if refuted else 0.0
-        aged = bound * demonstrated.drift()
+        aged = bound * math.hypot(demonstrated.drift(), demonstrated.speed_spread())
         std = math.sqrt(
             std**2 + spread**2 + aged**2 + (DEMONSTRATION_SIGMAS * demonstrated.sigma) ** 2
         )
