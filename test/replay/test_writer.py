@@ -15,6 +15,7 @@ from rosbags.rosbag2 import Reader
 from wheel_rail_adhesion.bag import messages as ros_messages
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.replay import writer as replay_writer
+from wheel_rail_adhesion.replay.plot import ReplayFigure, draw_replay
 from wheel_rail_adhesion.replay.writer import (
     BAG_NAME,
     BATCH,
@@ -99,6 +100,31 @@ def test_background_writer_writes_the_same_files(tmp_path: Path) -> None:
         tmp_path / "here" / CSV_NAME
     ).read_bytes()
     assert bag_content(tmp_path / "child") == bag_content(tmp_path / "here")
+
+
+def test_the_child_draws_the_figure_after_the_estimates_and_reports_a_failed_one(
+    tmp_path: Path,
+) -> None:
+    """The figure drawn by the child is the figure drawn here; a figure that cannot be
+    written (its folder missing) is one WriterError, and the files are complete anyway."""
+    figure = ReplayFigure("test", 0.0, ())
+    draw_replay(tmp_path / "here.png", figure)
+    writer = BackgroundWriter()
+    writer.open(tmp_path / "child")
+    for e in ESTIMATES:
+        writer.add(e)
+    writer.draw(tmp_path / "child" / "replay.png", figure)
+    writer.close()
+    assert (tmp_path / "child" / "replay.png").read_bytes() == (tmp_path / "here.png").read_bytes()
+    assert len(rows(tmp_path / "child")) == 1 + len(ESTIMATES)
+    failing = BackgroundWriter()
+    failing.open(tmp_path / "failing")
+    for e in ESTIMATES:
+        failing.add(e)
+    failing.draw(tmp_path / "missing" / "replay.png", figure)
+    with pytest.raises(WriterError, match=r"writing the replay outputs failed: .*missing"):
+        failing.close()
+    assert len(rows(tmp_path / "failing")) == 1 + len(ESTIMATES)
 
 
 def test_unwritable_output_directory_is_one_clear_error(tmp_path: Path) -> None:

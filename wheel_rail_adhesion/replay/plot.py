@@ -1,5 +1,9 @@
 """The replay's figure: creepage, adhesion and the limit over time, and the measured
-adhesion–creepage pairs with the fitted curve (``replay.png``)."""
+adhesion–creepage pairs with the fitted curve (``replay.png``).
+
+:func:`replay_figure` takes what the figure shows from the replay's series and estimator
+(numpy only); :func:`draw_replay` draws it with matplotlib, in the replay's writer process,
+which imports matplotlib while the estimator runs."""
 
 from __future__ import annotations
 
@@ -7,6 +11,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from wheel_rail_adhesion.estimation.estimator import AdhesionEstimate, AdhesionEstimator
@@ -29,16 +36,78 @@ class Series:
     vehicle_speed: list[float] = field(default_factory=list)
 
 
-def plot_replay(
-    path: Path,
+@dataclass(frozen=True)
+class AxleTrace:
+    """One axle as the figure draws it, thinned to :data:`POINTS_PER_LINE`: time since the
+    figure's start t [s], s [-], mu [-], the limit and its std [-]; the fitted curve at the
+    final parameters (``curve_creepage`` [-], ``curve_adhesion`` [-], its legend label);
+    ``index``: the axle's place among the recording's (its colour)."""
+
+    axle: str
+    index: int
+    t: NDArray[np.float64]
+    creepage: NDArray[np.float64]
+    adhesion: NDArray[np.float64]
+    limit: NDArray[np.float64]
+    limit_std: NDArray[np.float64]
+    curve_creepage: NDArray[np.float64]
+    curve_adhesion: NDArray[np.float64]
+    curve_label: str
+
+
+@dataclass(frozen=True)
+class ReplayFigure:
+    """What ``replay.png`` shows, as plain arrays (picklable: the replay's writer process
+    draws it, :func:`draw_replay`): the title, the first stamp t0 [s], the axles with
+    estimates."""
+
+    title: str
+    t0: float
+    axles: tuple[AxleTrace, ...]
+
+
+def replay_figure(
     series: Mapping[str, Series],
     last: Mapping[str, AdhesionEstimate],
     estimator: AdhesionEstimator,
     title: str,
-) -> None:
+) -> ReplayFigure:
+    """The figure's data: each axle's series thinned to :data:`POINTS_PER_LINE`, and its
+    most probable law's curve at the final parameters, over 400 creepages from the
+    smallest seen to 1.2 times the largest of the creepages seen and 3 s_opt."""
+    starts = [s.t[0] for s in series.values() if s.t]
+    t0 = min(starts) if starts else 0.0
+    traces = []
+    for i, (axle, s) in enumerate(series.items()):
+        if not s.t:
+            continue
+        every = slice(None, None, -(-len(s.t) // POINTS_PER_LINE))  # at most POINTS_PER_LINE
+        bank = estimator.axles[axle].bank
+        best = int(np.argmax(bank.probabilities))
+        f = bank.filters[best]
+        speed = s.vehicle_speed[-1]
+        high = max(max(s.creepage), 3.0 * last[axle].optimal_creepage, 1e-3)
+        grid_s = np.linspace(min(min(s.creepage), 0.0), 1.2 * high, 400)
+        traces.append(
+            AxleTrace(
+                axle=axle,
+                index=i,
+                t=(np.asarray(s.t) - t0)[every],
+                creepage=np.asarray(s.creepage)[every],
+                adhesion=np.asarray(s.adhesion)[every],
+                limit=np.asarray(s.limit)[every],
+                limit_std=np.asarray(s.limit_std)[every],
+                curve_creepage=grid_s,
+                curve_adhesion=np.asarray(f.curve.adhesion(f.mean, grid_s, speed)),
+                curve_label=f"{axle}: {bank.names[best]} at V = {speed:.1f} m/s",
+            )
+        )
+    return ReplayFigure(title, t0, tuple(traces))
+
+
+def draw_replay(path: Path, figure: ReplayFigure) -> None:
     """replay.png: creepage and adhesion with the limit +-2 sigma over time (left), and the
     measured (s, mu) pairs with each axle's fitted curve at its final parameters (right)."""
-    import numpy as np
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(13, 7), layout="constrained")
@@ -46,43 +115,24 @@ def plot_replay(
     ax_s = fig.add_subplot(grid[0, 0])
     ax_mu = fig.add_subplot(grid[1, 0], sharex=ax_s)
     ax_curve = fig.add_subplot(grid[:, 1])
-    starts = [s.t[0] for s in series.values() if s.t]
-    t0 = min(starts) if starts else 0.0
-    for i, (axle, s) in enumerate(series.items()):
-        if not s.t:
-            continue
-        colour = f"C{i}"
-        every = slice(None, None, -(-len(s.t) // POINTS_PER_LINE))  # at most POINTS_PER_LINE
-        t = (np.asarray(s.t) - t0)[every]
-        creepage, adhesion = np.asarray(s.creepage)[every], np.asarray(s.adhesion)[every]
-        limit, std = np.asarray(s.limit)[every], np.asarray(s.limit_std)[every]
-        ax_s.plot(t, creepage, color=colour, lw=0.8, label=axle)
-        ax_mu.plot(t, adhesion, color=colour, lw=0.6, alpha=0.6, label=f"{axle} adhesion")
-        ax_mu.plot(t, limit, color=colour, lw=1.4, label=f"{axle} limit")
-        ax_mu.fill_between(t, limit - 2 * std, limit + 2 * std, color=colour, alpha=0.2)
-        ax_curve.plot(creepage, adhesion, ".", color=colour, ms=2, alpha=0.4)
-        bank = estimator.axles[axle].bank
-        best = int(np.argmax(bank.probabilities))
-        f = bank.filters[best]
-        speed = s.vehicle_speed[-1]
-        high = max(max(s.creepage), 3.0 * last[axle].optimal_creepage, 1e-3)
-        grid_s = np.linspace(min(min(s.creepage), 0.0), 1.2 * high, 400)
-        ax_curve.plot(
-            grid_s,
-            f.curve.adhesion(f.mean, grid_s, speed),
-            color=colour,
-            lw=1.6,
-            label=f"{axle}: {bank.names[best]} at V = {speed:.1f} m/s",
-        )
+    for a in figure.axles:
+        colour = f"C{a.index}"
+        ax_s.plot(a.t, a.creepage, color=colour, lw=0.8, label=a.axle)
+        ax_mu.plot(a.t, a.adhesion, color=colour, lw=0.6, alpha=0.6, label=f"{a.axle} adhesion")
+        ax_mu.plot(a.t, a.limit, color=colour, lw=1.4, label=f"{a.axle} limit")
+        low, high = a.limit - 2 * a.limit_std, a.limit + 2 * a.limit_std
+        ax_mu.fill_between(a.t, low, high, color=colour, alpha=0.2)
+        ax_curve.plot(a.creepage, a.adhesion, ".", color=colour, ms=2, alpha=0.4)
+        ax_curve.plot(a.curve_creepage, a.curve_adhesion, color=colour, lw=1.6, label=a.curve_label)
     ax_s.set_ylabel("creepage s [-]")
-    ax_s.set_title(title)
-    if not starts:  # nothing to draw: say so instead of empty legends
+    ax_s.set_title(figure.title)
+    if not figure.axles:  # nothing to draw: say so instead of empty legends
         for ax in (ax_s, ax_mu, ax_curve):
             ax.text(0.5, 0.5, "no estimates", ha="center", va="center", transform=ax.transAxes)
         fig.savefig(path, dpi=110)
         return
     ax_s.legend(loc="upper right", fontsize="small")
-    ax_mu.set_xlabel(f"time since {t0:.3f} s [s]")
+    ax_mu.set_xlabel(f"time since {figure.t0:.3f} s [s]")
     ax_mu.set_ylabel("adhesion mu [-]")
     ax_mu.legend(loc="upper right", fontsize="small", ncols=2)
     ax_mu.set_title("adhesion and limit mu_max +-2 sigma", fontsize="medium")
@@ -93,3 +143,14 @@ def plot_replay(
     for ax in (ax_s, ax_mu, ax_curve):
         ax.grid(True, alpha=0.3)
     fig.savefig(path, dpi=110)
+
+
+def plot_replay(
+    path: Path,
+    series: Mapping[str, Series],
+    last: Mapping[str, AdhesionEstimate],
+    estimator: AdhesionEstimator,
+    title: str,
+) -> None:
+    """:func:`draw_replay` of :func:`replay_figure`, in this process."""
+    draw_replay(path, replay_figure(series, last, estimator, title))

@@ -46,8 +46,8 @@ if TYPE_CHECKING:
     from wheel_rail_adhesion.estimation.outputs import AxleStatus
     from wheel_rail_adhesion.estimation.samples import Sample
 
-# The estimator, the recording reader, the messages and matplotlib are imported where used:
-# ``replay --help`` imports this module for its file names.
+# The estimator, the recording reader and the messages are imported where used, matplotlib
+# in the writer's process: ``replay --help`` imports this module for its file names.
 
 PLOT_NAME = "replay.png"
 DIAGNOSTICS_PERIOD = 1.0
@@ -78,8 +78,9 @@ class ReplaySummary:
     """What a replay read, estimated and wrote.
 
     duration: span of the sample stamps [s]; read_seconds: wall time to read the bag;
-    run_seconds: wall time of the estimator loop with the CSV and bag writing;
-    plot_seconds: wall time of the figure. ``damage`` says where a damaged recording
+    run_seconds: wall time of the estimator loop with the CSV and bag writing beside it;
+    plot_seconds: from the loop's end to the files closed and the figure drawn (the
+    writer's last batches and the figure). ``damage`` says where a damaged recording
     stopped being readable (None: read whole); ``warnings``: storage trouble that cost no
     data, and messages the reader skipped.
     """
@@ -244,7 +245,6 @@ def replay(
             write.
     """
     from wheel_rail_adhesion.bag.reader import open_recording
-    from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
 
     bag, out_dir = Path(bag), Path(out_dir)
     if params is None and not (bag / "metadata.yaml").is_file():
@@ -252,7 +252,10 @@ def replay(
     rig, config = load_configuration(bag, params, law)  # before reading: fail fast
     names = (CSV_NAME, BAG_NAME, PLOT_NAME)
     claim_outputs(out_dir, names, inputs=(bag, params), what="replay outputs")
-    writer = BackgroundWriter()  # starts while the recording is read
+    writer = BackgroundWriter()  # its imports overlap the estimator's and the reading
+    from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
+    from wheel_rail_adhesion.replay.plot import replay_figure
+
     try:
         started = time.perf_counter()
         recording = open_recording(bag, allow_partial=True)  # damage: reported below
@@ -276,8 +279,14 @@ def replay(
         finally:
             if live is not None:
                 live.close()
-        writer.close()  # the files are complete: part of the run
+        writer.flush()
         run_seconds = time.perf_counter() - started
+        started = time.perf_counter()
+        title = f"{bag.name}: {config.friction_law}" + ("" if recording.complete else " (damaged)")
+        plot = out_dir / PLOT_NAME
+        writer.draw(plot, replay_figure(outputs.series, outputs.last, estimator, title))
+        writer.close()  # the files are complete, the figure drawn
+        plot_seconds = time.perf_counter() - started
     except WriterError as err:
         raise ReplayError(f"{out_dir}: {err}") from None
     finally:
@@ -285,15 +294,7 @@ def replay(
 
     sample_count = len(samples)
     stamps = (samples[0].stamp, samples[-1].stamp) if samples else (0.0, 0.0)
-    del samples  # freed before the figure, which draws the outputs: it reuses their memory
-
-    started = time.perf_counter()
-    plot = out_dir / PLOT_NAME
-    title = f"{bag.name}: {config.friction_law}" + ("" if recording.complete else " (damaged)")
-    from wheel_rail_adhesion.replay.plot import plot_replay
-
-    plot_replay(plot, outputs.series, outputs.last, estimator, title)
-    plot_seconds = time.perf_counter() - started
+    del samples
 
     warnings = list(recording.warnings)
     if live is not None:

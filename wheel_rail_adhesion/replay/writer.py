@@ -1,11 +1,13 @@
-"""The files of a replay — ``estimates.csv`` and the output bag — written by a second process.
+"""The files of a replay — ``estimates.csv``, the output bag and the figure — written by a
+second process.
 
 Serialising two messages per estimate and writing them, with the CSV row, costs about a
 third of what the estimator itself spends per estimate. On a machine with a second core,
 :class:`BackgroundWriter` hands the estimates to a child process that does all of that, so
 the replay runs at nearly the estimator's pace. The child writes exactly what the replay
 produced, in the order produced: :class:`ReplayFiles` — the same CSV rows and the node's
-serialised output messages (:mod:`~wheel_rail_adhesion.bag.messages`).
+serialised output messages (:mod:`~wheel_rail_adhesion.bag.messages`) — and draws the
+figure at the end, having imported matplotlib while the estimator ran.
 
 Nothing is lost on trouble. Ctrl-C at the terminal reaches only the replay, whose
 handler closes the writer: the child drains what it was sent and closes the files
@@ -28,10 +30,13 @@ import sys
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, BinaryIO, NoReturn, TextIO
+from typing import TYPE_CHECKING, Any, BinaryIO, NoReturn, TextIO
 
 from wheel_rail_adhesion.errors import WriterError
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
+
+if TYPE_CHECKING:
+    from wheel_rail_adhesion.replay.plot import ReplayFigure
 
 CSV_COLUMNS = (
     "t",
@@ -174,6 +179,12 @@ class BackgroundWriter:
         """Queue one serialised message, after the estimates queued before it."""
         self._batch.append((topic, stamp_ns, raw))
 
+    def draw(self, path: Path, figure: ReplayFigure) -> None:
+        """Have the child draw ``figure`` into ``path`` (:func:`~wheel_rail_adhesion.replay.
+        plot.draw_replay`), after the estimates queued before; :meth:`close` waits for it."""
+        self.flush()
+        self._send(("draw", str(path), figure))
+
     def flush(self) -> None:
         """Send what is queued; WriterError if the child has stopped (it reported why)."""
         if self._process.poll() is not None:  # the child only stops early on a failure
@@ -260,6 +271,10 @@ def serve(requests: BinaryIO, answers: BinaryIO) -> None:
                 _answer(answers, ("ready",))
             elif kind == "write" and files is not None:
                 files.write(request[1])
+            elif kind == "draw":
+                from wheel_rail_adhesion.replay.plot import draw_replay
+
+                draw_replay(Path(request[1]), request[2])
             elif kind == "close":
                 break
     except Exception as err:  # every failure goes back, as one line
@@ -279,10 +294,23 @@ def _answer(answers: BinaryIO, answer: tuple[str, ...]) -> None:
     answers.flush()
 
 
+def _import_ahead() -> None:
+    """Import what the files and the figure are written with (the message modules ~0.15 s,
+    matplotlib ~0.5 s) before the first request: the replay imports its estimator and
+    reads the recording meanwhile, and the figure is drawn at the end."""
+    from wheel_rail_adhesion.bag import messages  # noqa: F401
+
+    with contextlib.suppress(Exception):  # drawing imports it again and reports the failure
+        import matplotlib.backends.backend_agg
+        import matplotlib.figure  # noqa: F401
+
+
 def main() -> NoReturn:
-    """The child process: :func:`serve` on stdin and stdout, then exit at once — the files
-    are closed and the answer is sent, and the interpreter's teardown of numpy and the
-    message modules (~0.1 s) would only keep the replay waiting."""
+    """The child process: :func:`serve` on stdin and stdout (its imports done ahead:
+    :func:`_import_ahead`), then exit at once — the files are closed and the answer is
+    sent, and the interpreter's teardown of numpy and the message modules (~0.1 s) would
+    only keep the replay waiting."""
+    _import_ahead()
     serve(sys.stdin.buffer, sys.stdout.buffer)
     sys.stdout.flush()
     os._exit(0)
