@@ -253,10 +253,10 @@ def replay(
     names = (CSV_NAME, BAG_NAME, PLOT_NAME)
     claim_outputs(out_dir, names, inputs=(bag, params), what="replay outputs")
     writer = BackgroundWriter()  # its imports overlap the estimator's and the reading
-    from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
-    from wheel_rail_adhesion.replay.plot import replay_figure
-
     try:
+        from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
+        from wheel_rail_adhesion.replay.plot import replay_figure
+
         started = time.perf_counter()
         recording = open_recording(bag, allow_partial=True)  # damage: reported below
         read_seconds = time.perf_counter() - started
