@@ -27,6 +27,7 @@ from wheel_rail_adhesion.estimation.trust import (
     EFFECT_LIFT_SPREAD,
     FALLEN_SPREAD,
     FORGOTTEN_BOUND_SPREAD,
+    MOVED_DRIFT,
     RECOVERY_SPREAD,
     WORK_SPREAD,
     LimitGuard,
@@ -234,6 +235,29 @@ def test_a_falling_branch_risen_above_the_peak_leaves_the_new_peak_unlocated() -
         g.observe(measurement(5.5 + 0.02 * i, float(s), mu), 1.0, False)
     assert not g.demonstrated.peak_unlocated
     assert g.publish(lim).limit.adhesion_limit_std < 0.1 * 0.33
+
+
+def test_a_surface_seen_to_move_ages_while_the_creepage_does_not_probe_the_peak() -> None:
+    """Cleaned while held past its peak (the bound risen past the bracketed peak), then
+    released to roll at s = 0.001 for 4 s: nothing shows the peak, and the surface was seen
+    to move, so sigma grows at MOVED_DRIFT per sqrt(s) since the creepage was last at half
+    the model's s_opt (the second released sample still holds s = 0.3 among its last
+    three). A guard on a surface never seen to move does not age so."""
+    lim = LimitEstimate(0.33, 0.005, 0.02, 0.001)
+    moved = _guard_past_the_peak()
+    _hold(moved, 0.32)
+    quiet = LimitGuard(GATE)  # rolling below the peak all along
+    stds: dict[str, list[float]] = {"moved": [], "quiet": []}
+    for name, g in (("moved", moved), ("quiet", quiet)):
+        for i in range(200):
+            g.observe(measurement(5.0 + 0.02 * i, 0.001, 0.02), 1.0, False)
+            stds[name].append(g.publish(lim).limit.adhesion_limit_std)
+    assert not moved.demonstrated.bracketed
+    probed, early, late = 5.02, 5.04, 5.0 + 0.02 * 199  # [s]
+    grown = MOVED_DRIFT**2 * ((late - probed) - (early - probed)) * lim.adhesion_limit**2
+    assert stds["moved"][-1] ** 2 - stds["moved"][2] ** 2 == pytest.approx(grown, rel=1e-6)
+    assert grown >= 0.015**2 * (late - early) * lim.adhesion_limit**2  # sigma did grow
+    assert stds["quiet"][-1] == pytest.approx(stds["quiet"][2], rel=1e-9)
 
 
 def test_a_bracketed_peak_follows_the_friction_scale_of_the_effects() -> None:

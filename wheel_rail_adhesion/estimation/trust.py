@@ -65,6 +65,10 @@ controller backing off: the adhesion there tells the friction little, and a mode
 re-opened on it fits a peak at the data's end), and an unknown verdict (the creepage came
 down across the flag).
 
+A surface the data have seen move (cleaned by the sliding) may go on moving once the wheel
+rolls on and nothing shows the peak: while the creepage stays below half the model's s_opt,
+sigma grows at :data:`MOVED_DRIFT` per sqrt of the time since it was last there.
+
 With effects in the model (``analyze``'s params file) the checks run on the base curve
 the law filters fit: |mu| over the effects' friction scale then, the limit times the scale
 now (:meth:`LimitGuard.observe`); a move of the scale the rails have not shown since is
@@ -81,6 +85,7 @@ from wheel_rail_adhesion.estimation.consistency import InnovationConsistency
 from wheel_rail_adhesion.estimation.demonstrated import (
     DEMONSTRATION_RUN,
     DEMONSTRATION_SIGMAS,
+    RECOVERY_MIN,
     REVISIT_BAND,
     DemonstratedAdhesion,
     sure_creepage,
@@ -148,6 +153,18 @@ peak moves 1-2.3 times as far as the branch, so the fallen peak, the old peak ti
 branch's ratio, is the highest the new surface's peak lies at, about. Chosen on the matrix's
 tune part: the dry-to-wet sweep T12 (branch ratio 0.67, the wet peak 15 % below the
 fallen peak) keeps 99.8 % coverage with 0.5; no other run is judged to have fallen."""
+MOVED_DRIFT = 0.017
+"""Relative std the model's limit gains per sqrt(s) while the creepage stays below
+:data:`PROBE_SHARE` of the model's s_opt, on a surface the data have seen move (a falling
+branch risen by more than :data:`~.demonstrated.RECOVERY_MIN`, a bound risen past a
+bracketed peak: cleaned by the sliding) [1/sqrt(s)]: once the wheel rolls on, nothing
+shows the peak, and such a surface goes on moving (re-contamination takes seconds:
+Voltr & Lata 2015), where the filters' parameter drift is tuned on surfaces that hold.
+Chosen on the matrix's tune part: BRACKET_DRIFT's 0.011 left the cleaning sweep T26 at
+89.9 % coverage, 0.017 brings it to 94.9 % (accept part: A26 69 -> 83 %, A43 73 -> 82 %);
+no other run changes."""
+PROBE_SHARE = 0.5
+"""Share of the model's s_opt at or beyond which the creepage probes the peak [-]."""
 EFFECT_LIFT_SPREAD = 1.0
 """Std of the published limit per unit of the relative change of the effects' friction
 scale since the data last showed the curve [-]: that change is the effect model's word
@@ -268,10 +285,14 @@ class LimitGuard:
         self._shown_scale = 1.0  # the effects' friction scale when the data last showed it
         self._forgotten: _Forgotten | None = None  # FORGOTTEN_BOUND_SPREAD
         self._fallen: _Fallen | None = None  # FALLEN_SPREAD
+        self._stamp = math.nan  # the newest measurement's [s]
+        self._probed_at = math.nan  # when the creepage last probed the peak (MOVED_DRIFT) [s]
+        self._moved = False  # the surface was seen to move (MOVED_DRIFT)
 
     def reset(self) -> None:
         """Forget everything (a time jump)."""
         self.forget_surface()
+        self._probed_at, self._moved = math.nan, False
         self._flagged.reset()
         self.consistency.reset()
 
@@ -297,6 +318,7 @@ class LimitGuard:
         effects). The data are kept on the base curve, |mu| / scale, so that what the
         rails showed under one scale bounds the peak under another by the scales' ratio
         (Polach's curve scales with f at the peak and beyond alike)."""
+        self._stamp = m.stamp
         base = _on_base_curve(m, friction_scale)
         if surface_change:
             self._on_flag(m)
@@ -312,7 +334,9 @@ class LimitGuard:
         verdict = self._flagged.add(m.stamp, abs(m.creepage), abs(base.adhesion))
         if verdict is not None:
             self._judge(*verdict, abs(m.creepage))
-        if self.demonstrated.shown_at != shown_at:  # NaN, never equal: also after a reset
+        d = self.demonstrated
+        self._moved = self._moved or d.recovery > 1.0 + RECOVERY_MIN or d.peak_unlocated
+        if d.shown_at != shown_at:  # NaN, never equal: also after a reset
             self._shown_scale = friction_scale  # the data showed the curve under this scale
         self.consistency.add(nis)
 
@@ -359,6 +383,20 @@ class LimitGuard:
         if len(self._recent_creepage) == DEMONSTRATION_RUN:
             self.peak_creepage_seen = max(self.peak_creepage_seen, min(self._recent_creepage))
 
+    def _unprobed_spread(self, lim: LimitEstimate) -> float:
+        """Relative std [-] of a limit the rails have not probed for a while, on a surface
+        seen to move (:data:`MOVED_DRIFT`): 0 while bracketed (the bracket ages itself),
+        before the surface was seen to move, and while the creepage is at
+        :data:`PROBE_SHARE` of the model's s_opt ``lim.optimal_creepage`` or beyond (then
+        noted as the latest probe)."""
+        d = self.demonstrated
+        recent = max(self._recent_creepage, default=0.0)
+        if recent >= PROBE_SHARE * abs(lim.optimal_creepage):
+            self._probed_at = self._stamp
+        if not self._moved or d.bracketed or not self._stamp >= self._probed_at:
+            return 0.0
+        return MOVED_DRIFT * math.sqrt(self._stamp - self._probed_at)
+
     def publish(self, lim: LimitEstimate, friction_scale: float = 1.0) -> TrustedLimit:
         """The limit to publish from the model's ``lim`` (:func:`widen_for_extrapolation`,
         then :func:`trusted_limit`), checked on the base curve and scaled back by the
@@ -371,6 +409,7 @@ class LimitGuard:
         widened = widen_for_extrapolation(base, d.value, self.peak_creepage_seen, d.peak_unlocated)
         trusted = trusted_limit(widened, self.demonstrated, self.consistency)
         limit = trusted.limit if self._fallen is None else self._fallen.hold(trusted.limit, d.value)
+        limit = limit.scaled(1.0, self._unprobed_spread(lim) * abs(limit.adhesion_limit))
         lift = friction_scale / self._shown_scale - 1.0  # the effects' word alone
         pending = self._flagged.pending_move  # a flagged change not yet judged
         relative = math.hypot(EFFECT_LIFT_SPREAD * lift, pending)
