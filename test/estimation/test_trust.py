@@ -25,6 +25,7 @@ from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
     EFFECT_LIFT_SPREAD,
+    FALL_EXPONENT,
     FALLEN_SPREAD,
     FORGOTTEN_BOUND_SPREAD,
     MOVED_DRIFT,
@@ -301,10 +302,11 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
     """A change flagged at s = 0.3, past a bracketed peak of 0.3, on a falling branch that
     then transmits ``factor`` times what it did: as much (a false flag: the peak stays),
     30 % more (the peak rises by as much, sigma carries the rise) or 40 % less (the
-    surface is forgotten; the limit is held at the old peak 40 % down, where the model lies
-    above it). A rise while the creepage came down to
-    ``s`` = 0.2 cannot tell: forgotten too, but sigma reaches the forgotten bound until the
-    creepage has come down to it. Until the verdict, sigma carries the move."""
+    surface is forgotten; the limit is held at the fallen peak, the old one times 0.6 to
+    FALL_EXPONENT, where the model lies above its 2-sigma band). A rise while the creepage
+    came down to ``s`` = 0.2 cannot tell: forgotten too, but sigma reaches the forgotten
+    bound until the creepage has come down to it. Until the verdict, sigma carries the
+    move."""
     g = _bracketed_and_held()
     lim = LimitEstimate(0.28, 0.005, 0.01, 0.001)
     before = g.publish(lim).limit
@@ -330,10 +332,13 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
         assert g.demonstrated.value < 0.3
         if s < 0.3:
             assert after.adhesion_limit == pytest.approx(lim.adhesion_limit)
-        else:  # fell: held at the old peak times the branch's fall, the model above it
-            assert after.adhesion_limit == pytest.approx(factor * before.adhesion_limit, rel=0.02)
-            fall = (1.0 - factor) * after.adhesion_limit
-            assert after.adhesion_limit_std == pytest.approx(FALLEN_SPREAD * fall)
+        else:  # fell: the model lies above the fallen peak's band, held there
+            fallen = factor**FALL_EXPONENT * before.adhesion_limit
+            assert after.adhesion_limit == pytest.approx(fallen, rel=0.02)
+            spread = FALLEN_SPREAD * abs(math.log(factor))
+            assert after.adhesion_limit_std == pytest.approx(spread * after.adhesion_limit)
+            inside = LimitEstimate(0.9 * fallen * math.exp(2.0 * spread), 0.005, 0.01, 0.001)
+            assert g.publish(inside).limit.adhesion_limit == pytest.approx(inside.adhesion_limit)
         low = LimitEstimate(0.15, 0.005, 0.01, 0.001)  # a model far below the old peak
         gap = before.adhesion_limit - low.adhesion_limit  # up to the forgotten bound, about
         held = g.publish(low).limit.adhesion_limit_std
@@ -349,6 +354,38 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
                 mu = factor * _curve(float(s_down))
                 g.observe(measurement(6.0 + 0.02 * i, float(s_down), mu), 1.0, False)
             assert g.publish(lim).limit.adhesion_limit == pytest.approx(lim.adhesion_limit)
+
+
+def test_the_fall_exponent_is_how_far_polachs_peak_moves_against_its_falling_branch() -> None:
+    """FALL_EXPONENT and FALLEN_SPREAD from Polach's (2005) dry and wet sets on the bundled
+    rig's contact: ln(peak ratio) / ln(branch ratio) over s = 0.03-0.3 at 80-300 km/h has
+    its median at FALL_EXPONENT, and 2 FALLEN_SPREAD either side span its range."""
+    from wheel_rail_adhesion.physics.contact import ContactPatch
+    from wheel_rail_adhesion.physics.friction_laws import make_friction_law
+    from wheel_rail_adhesion.physics.peak import model_adhesion_limit
+    from wheel_rail_adhesion.physics.polach import PolachModel
+    from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG
+    from wheel_rail_adhesion.sim.true_contact import POLACH_DRY, POLACH_WET
+
+    rig = BUNDLED_RIG
+    patch = ContactPatch(rig.contact_semi_axis_a, rig.contact_semi_axis_b, rig.normal_load)
+    sets = [
+        (PolachModel(patch, k_A=c.k_A, k_S=c.k_S), make_friction_law(c.law, **c.parameters))
+        for c in (POLACH_DRY, POLACH_WET)
+    ]
+    exponents = []
+    for kmh in (80, 140, 200, 260, 300):
+        v = kmh / 3.6
+        (dry, dry_law), (wet, wet_law) = sets
+        peaks = (
+            model_adhesion_limit(dry, dry_law, v).adhesion_max
+            / model_adhesion_limit(wet, wet_law, v).adhesion_max
+        )
+        for s in (0.03, 0.05, 0.1, 0.15, 0.2, 0.3):
+            branch = float(dry.adhesion(s, v, dry_law)) / float(wet.adhesion(s, v, wet_law))
+            exponents.append(math.log(float(peaks)) / math.log(branch))
+    assert float(np.median(exponents)) == pytest.approx(FALL_EXPONENT, abs=0.01)
+    assert max(exponents) - min(exponents) == pytest.approx(4.0 * FALLEN_SPREAD, abs=0.05)
 
 
 def test_a_change_flagged_before_any_bracket_forgets_at_once() -> None:

@@ -56,8 +56,8 @@ as high as before, the flag was false and the peak stays; risen, the peak rises 
 and sigma carries the rise (as a recovery, above); fallen, or unknown (a creepage that
 came down across the flag, where the branch's own slope lifts |mu|), the surface is
 forgotten; until then, sigma carries the move the readings since the flag show. A fallen
-surface's peak lies about as far below the old one as the branch fell: the limit is held
-there (:data:`FALLEN_SPREAD`) until the data locate the new peak. Where the
+surface's peak lies below the old one by the branch's fall, about 1.4 times over in log
+terms: the limit is held there (:data:`FALL_EXPONENT`) until the data locate the new peak. Where the
 data cannot tell whether the surface changed, it is forgotten, but sigma reaches the bound
 it forgot until the creepage is back at the bound's (:data:`FORGOTTEN_BOUND_SPREAD`): a
 change flagged on the rising branch below the bound's creepage (a release, a slip
@@ -143,16 +143,16 @@ rising branch: 0.5 lifts the coverage of the sweep whose release was flagged, T1
 94.5 %, 0.6 to 99.8 % (the WSP cycling run T16 90 -> 98.5 %; accept part: A17 93 -> 96 %);
 no run's coverage falls. For an unknown verdict too: the thermal sweep T24, flagged as it
 cooled on the way down, 88 -> 100 %; no other run changes."""
-FALLEN_SPREAD = 0.5
-"""Relative std of the published limit per unit of the relative fall of the falling branch
-across a flagged change [-] while the limit is held at the fallen peak
-(:class:`_Fallen`). Polach's curve scales with f at the peak and beyond alike, so the
-peak falls with the branch; between Polach's (2005) wet and dry sets on the rig's contact
-it moves by x1.78 where the branch at s = 0.05-0.3 moves by x1.28-1.83: in log terms the
-peak moves 1-2.3 times as far as the branch, so the fallen peak, the old peak times the
-branch's ratio, is the highest the new surface's peak lies at, about. Chosen on the matrix's
-tune part: the dry-to-wet sweep T12 (branch ratio 0.67, the wet peak 15 % below the
-fallen peak) keeps 99.8 % coverage with 0.5; no other run is judged to have fallen."""
+FALL_EXPONENT = 1.44
+"""How many times as far as the falling branch the peak moves, in log terms, across a change
+of surface [-]: the fallen peak is the old peak times the branch's ratio to this power
+(:class:`_Fallen`). Polach's curve scales with f at the peak and beyond alike, but a
+surface change moves the falling friction too: between Polach's (2005) dry and wet sets on
+the rig's contact, ln(peak ratio) / ln(branch ratio) over s = 0.03-0.3 at 80-300 km/h
+lies in 0.93-2.37, median 1.44 (the peak moves x1.77-1.79, the branch x1.28-1.86)."""
+FALLEN_SPREAD = 0.36
+"""Std of the fallen peak's log per unit of |ln(branch ratio)| [-]: a quarter of the
+0.93-2.37 range of :data:`FALL_EXPONENT`, so that 2 sigma spans it."""
 MOVED_DRIFT = 0.017
 """Relative std the model's limit gains per sqrt(s) while the creepage stays below
 :data:`PROBE_SHARE` of the model's s_opt, on a surface the data have seen move (a falling
@@ -244,11 +244,12 @@ class _Forgotten:
 @dataclass(frozen=True, slots=True)
 class _Fallen:
     """A bracketed peak a flagged change was judged to have lowered (:data:`Verdict.FELL`):
-    the old peak times the falling branch's ``ratio`` [-] across the flag (``peak`` [-]),
-    and the old bound's |s| [-]. Until the data locate the new peak (a new bracket, or the
-    creepage back down at the old bound's, where the rising branch shows it), the published
-    limit is held at or below it: a model re-opened on the new surface's falling branch
-    alone keeps the old peak's friction (a dry peak 75 % above the wet one)."""
+    the old peak times the falling branch's ``ratio`` [-] across the flag to the power
+    :data:`FALL_EXPONENT` (``peak`` [-]), and the old bound's |s| [-]. Until the data locate
+    the new peak (a new bracket, or the creepage back down at the old bound's, where the
+    rising branch shows it), the published limit is held at or below it: a model re-opened
+    on the new surface's falling branch alone keeps the old peak's friction (a dry peak
+    75 % above the wet one)."""
 
     peak: float
     ratio: float
@@ -260,12 +261,14 @@ class _Fallen:
 
     def hold(self, lim: LimitEstimate, bound: float) -> LimitEstimate:
         """``lim`` held at the fallen peak (never below the demonstrated ``bound`` [-]),
-        with :data:`FALLEN_SPREAD`'s sigma, where it lies above it."""
+        with :data:`FALLEN_SPREAD`'s sigma, where it lies above the fallen peak's 2-sigma
+        band (the data refute it); ``lim`` as it is otherwise."""
+        spread = FALLEN_SPREAD * abs(math.log(self.ratio))
         cap = max(self.peak, bound)
-        if abs(lim.adhesion_limit) <= cap:
+        if abs(lim.adhesion_limit) <= cap * math.exp(2.0 * spread):
             return lim
         sign = -1.0 if lim.adhesion_limit < 0 else 1.0
-        std = FALLEN_SPREAD * (1.0 - self.ratio) * cap
+        std = spread * cap
         return LimitEstimate(sign * cap, std, lim.optimal_creepage, lim.optimal_creepage_std)
 
 
@@ -368,7 +371,7 @@ class LimitGuard:
         elif verdict is Verdict.FELL:
             d = self.demonstrated
             peak = (d.value + DEMONSTRATION_SIGMAS * d.sigma) * d.recovery * d.decline
-            fallen = _Fallen(peak * ratio, ratio, d.creepage)
+            fallen = _Fallen(peak * ratio**FALL_EXPONENT, ratio, d.creepage)
             self.forget_surface()
             self._fallen = fallen  # the new peak lies about as far below
         elif verdict is Verdict.ROSE:
