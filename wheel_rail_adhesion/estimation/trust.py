@@ -57,13 +57,13 @@ and sigma carries the rise (as a recovery, above); fallen, or unknown (a creepag
 came down across the flag, where the branch's own slope lifts |mu|), the surface is
 forgotten; until then, sigma carries the move the readings since the flag show. A fallen
 surface's peak lies below the old one by the branch's fall, about 1.4 times over in log
-terms: the limit is held there (:data:`FALL_EXPONENT`) until the data locate the new peak. Where the
-data cannot tell whether the surface changed, it is forgotten, but sigma reaches the bound
-it forgot until the creepage is back at the bound's (:data:`FORGOTTEN_BOUND_SPREAD`): a
-change flagged on the rising branch below the bound's creepage (a release, a slip
-controller backing off: the adhesion there tells the friction little, and a model
-re-opened on it fits a peak at the data's end), and an unknown verdict (the creepage came
-down across the flag).
+terms (:data:`FALL_EXPONENT`): a model above that, by more than its 2-sigma band, is held
+there until the data locate the new peak. Where the data cannot tell whether the surface
+changed, it is forgotten, but sigma reaches the bound it forgot until the creepage is back
+at the bound's (:data:`FORGOTTEN_BOUND_SPREAD`): a change flagged on the rising branch
+below the bound's creepage (a release, a slip controller backing off: the adhesion there
+tells the friction little, and a model re-opened on it fits a peak at the data's end), and
+an unknown verdict (the creepage came down across the flag).
 
 A surface the data have seen move (cleaned by the sliding) may go on moving once the wheel
 rolls on and nothing shows the peak: while the creepage stays below half the model's s_opt,
@@ -247,9 +247,9 @@ class _Fallen:
     the old peak times the falling branch's ``ratio`` [-] across the flag to the power
     :data:`FALL_EXPONENT` (``peak`` [-]), and the old bound's |s| [-]. Until the data locate
     the new peak (a new bracket, or the creepage back down at the old bound's, where the
-    rising branch shows it), the published limit is held at or below it: a model re-opened
-    on the new surface's falling branch alone keeps the old peak's friction (a dry peak
-    75 % above the wet one)."""
+    rising branch shows it), a model above it by more than its band is held there: a model
+    re-opened on the new surface's falling branch alone keeps the old peak's friction (a
+    dry peak 75 % above the wet one)."""
 
     peak: float
     ratio: float
@@ -373,7 +373,7 @@ class LimitGuard:
             peak = (d.value + DEMONSTRATION_SIGMAS * d.sigma) * d.recovery * d.decline
             fallen = _Fallen(peak * ratio**FALL_EXPONENT, ratio, d.creepage)
             self.forget_surface()
-            self._fallen = fallen  # the new peak lies about as far below
+            self._fallen = fallen  # the new peak lies below by the branch's fall, and more
         elif verdict is Verdict.ROSE:
             self.demonstrated.rise(ratio, s)
 
