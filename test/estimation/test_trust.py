@@ -499,3 +499,17 @@ def test_a_surface_seen_to_rise_ages_what_the_rails_show_at_the_rate_it_moved() 
         assert aged.adhesion_limit == fresh.adhesion_limit == pytest.approx(d.value)
         extra = aged.adhesion_limit_std**2 - fresh.adhesion_limit_std**2
         assert extra == pytest.approx((d.value * rate * age) ** 2, rel=1e-6)
+
+
+def test_a_fall_to_nothing_forgets_the_surface_without_a_hold() -> None:
+    """A falling branch that transmits nothing after the flag (a torque channel gone to
+    zero) is a fall by any ratio: the surface is forgotten, and there is no fallen peak to
+    hold the model at (its log would be undefined)."""
+    g = _bracketed_and_held()
+    for i in range(DEMONSTRATION_RUN):
+        g.observe(measurement(5.0 + 0.02 * i, 0.3, 0.0), 1.0, i == 0)
+    lim = LimitEstimate(0.28, 0.005, 0.01, 0.001)
+    published = g.publish(lim).limit
+    assert not g.demonstrated.bracketed
+    assert math.isfinite(published.adhesion_limit_std)
+    assert published.adhesion_limit == pytest.approx(lim.adhesion_limit)

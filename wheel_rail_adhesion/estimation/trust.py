@@ -373,7 +373,8 @@ class LimitGuard:
             peak = (d.value + DEMONSTRATION_SIGMAS * d.sigma) * d.recovery * d.decline
             fallen = _Fallen(peak * ratio**FALL_EXPONENT, ratio, d.creepage)
             self.forget_surface()
-            self._fallen = fallen  # the new peak lies below by the branch's fall, and more
+            if ratio > 0.0:  # the new peak lies below by the branch's fall, and more
+                self._fallen = fallen
         elif verdict is Verdict.ROSE:
             self.demonstrated.rise(ratio, s)
 
