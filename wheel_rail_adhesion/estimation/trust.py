@@ -103,15 +103,20 @@ BRACKET_SPREAD = 0.01
 peak may lie from the highest adhesion measured on the way through it (the sweep's step
 between measurements, a drift of the surface since). Chosen on the simulated sweeps
 sweep_dry_120 and sweep_no_effect (median errors 0.2-0.4 %, sigma within the sharpness target)."""
-BRACKET_DRIFT = 0.011
+BRACKET_DRIFT = 0.009
 """Relative std a bracketed peak gains per sqrt(s) while nothing shows the surface
 [1/sqrt(s)] (a random walk of the surface, as the filters' ``parameter_drift``). Where the
 creepage returns to the bound's or to a falling-branch creepage seen before, the data show
 the drift (the decline and the recovery); over creepages seen for the first time nothing
 does. On the matrix's sweeps 2 % lifted the thermal sweeps' coverage (T25 80 -> 90 %) and
 three more sweeps failed the sharpness bound; 5 % put the clean sweeps' sigma at ~10 %.
-Beside the work spread (:data:`WORK_SPREAD`), which carries the heating, 1.1 %: 1.0 %
-costs the WSP cycling run T16 coverage (90 -> 87 %)."""
+Beside the work spread (:data:`WORK_SPREAD`), which carries the heating, and the speed
+spread (:data:`~.demonstrated.SPEED_SENSITIVITY`), which carries a braking test's change
+of speed, 0.9 %, chosen on the matrix's tune part: from 1.1 % the clean 80 km/h sweeps'
+sigma falls within the sharpness bound (T00 5.6 -> 5.0 %, T51 5.1 -> 4.7 % of the limit),
+the thermal sweep T25 keeps 93.6 % coverage (95.3 %), the WSP cycling T16 97.9 % (99.4 %);
+accept part: A36 100 -> 96.4 %, A17 96.4 -> 95.7 %, no run crosses 90 %. Before the speed
+spread, 1.0 % cost T16 its coverage (90 -> 87 %)."""
 WORK_SPREAD = 0.006
 """Relative std a bracketed peak gains per unit of the frictional work per unit normal load
 since the rails last showed it [1/m]: the integral of |mu| |s| V dt. Frictional heating
