@@ -67,7 +67,12 @@ def test_a_long_recording_is_drawn_at_every_kth_estimate(
     from matplotlib.figure import Figure
 
     from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
-    from wheel_rail_adhesion.replay.plot import POINTS_PER_LINE, Series, plot_replay
+    from wheel_rail_adhesion.replay.plot import (
+        POINTS_PER_LINE,
+        Series,
+        draw_replay,
+        replay_figure,
+    )
 
     rig = rig_of("rig_dry_120kmh")
     n = 3 * POINTS_PER_LINE + 1  # drawn at every 4th
@@ -82,9 +87,8 @@ def test_a_long_recording_is_drawn_at_every_kth_estimate(
     drawn: list[Figure] = []
     monkeypatch.setattr(Figure, "savefig", lambda self, *_, **__: drawn.append(self))
     last = {rig.axles[0]: SimpleNamespace(optimal_creepage=0.02)}
-    plot_replay(
-        tmp_path / "replay.png", {rig.axles[0]: series}, last, AdhesionEstimator(rig), "long"
-    )
+    figure = replay_figure({rig.axles[0]: series}, last, AdhesionEstimator(rig), "long")
+    draw_replay(tmp_path / "replay.png", figure)
     data_lines = [
         line.get_xdata()
         for ax in drawn[0].axes

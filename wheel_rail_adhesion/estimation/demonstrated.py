@@ -76,7 +76,7 @@ class DemonstratedAdhesion:
         self.value = 0.0
         self.sigma = 0.0
         self._creepage = math.nan  # |s| where the bound was shown [-]
-        self._speed = math.nan  # at which vehicle speed [m/s]
+        self._reset_speed = math.nan  # the vehicle speed at the last reset (SPEED_BAND) [m/s]
         self._short_run = 0  # revisits in a row that fell short of the bound
         self.bracketed = False  # the adhesion fell short of the bound beyond its creepage
         self._risen_beyond = False  # the bound was raised beyond a bracketed peak's creepage
@@ -216,9 +216,9 @@ class DemonstratedAdhesion:
 
     def add(self, m: AdhesionMeasurement) -> None:
         """Take one measurement."""
-        if not abs(m.vehicle_speed - self._speed) <= SPEED_BAND * abs(self._speed):
+        if not abs(m.vehicle_speed - self._reset_speed) <= SPEED_BAND * abs(self._reset_speed):
             self.reset()  # another speed (or the first measurement): another limit
-            self._speed = m.vehicle_speed
+            self._reset_speed = m.vehicle_speed
         self.speed = abs(m.vehicle_speed)
         sigma = math.sqrt(max(m.adhesion_var, 0.0))
         s = abs(m.creepage)
@@ -237,9 +237,9 @@ class DemonstratedAdhesion:
             if not short_of_bound and not risen:
                 self._mark_shown(m.stamp)  # shown again
             if self._short_run >= DEMONSTRATION_RUN:  # the rails no longer transmit it
-                speed = self._speed
+                speed = self._reset_speed
                 self.reset()
-                self._speed = speed
+                self._reset_speed = speed
         elif (
             sure_creepage(m) > self.falling_from  # not the creepage's noise
             and self._creepage >= CHANGE_MIN_CREEPAGE  # below it no curve has its peak

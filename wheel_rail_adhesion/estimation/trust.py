@@ -112,11 +112,10 @@ does. On the matrix's sweeps 2 % lifted the thermal sweeps' coverage (T25 80 -> 
 three more sweeps failed the sharpness bound; 5 % put the clean sweeps' sigma at ~10 %.
 Beside the work spread (:data:`WORK_SPREAD`), which carries the heating, and the speed
 spread (:data:`~.demonstrated.SPEED_SENSITIVITY`), which carries a braking test's change
-of speed, 0.9 %, chosen on the matrix's tune part: from 1.1 % the clean 80 km/h sweeps'
-sigma falls within the sharpness bound (T00 5.6 -> 5.0 %, T51 5.1 -> 4.7 % of the limit),
-the thermal sweep T25 keeps 93.6 % coverage (95.3 %), the WSP cycling T16 97.9 % (99.4 %);
-accept part: A36 100 -> 96.4 %, A17 96.4 -> 95.7 %, no run crosses 90 %. Before the speed
-spread, 1.0 % cost T16 its coverage (90 -> 87 %)."""
+of speed, 0.9 %, chosen on the matrix's tune part: the clean 80 km/h sweeps' sigma lies within the
+sharpness bound (T00 5.0 %, T51 4.7 % of the limit; 5.6 and 5.1 % with 1.1 %), the
+thermal sweep T25 keeps 93.6 % coverage, the WSP cycling run T16 97.9 %; accept part: A36
+96.4 %, A17 95.7 %, no run below 90 %."""
 WORK_SPREAD = 0.006
 """Relative std a bracketed peak gains per unit of the frictional work per unit normal load
 since the rails last showed it [1/m]: the integral of |mu| |s| V dt. Frictional heating
@@ -165,11 +164,13 @@ branch risen by more than :data:`~.demonstrated.RECOVERY_MIN`, a bound risen pas
 bracketed peak: cleaned by the sliding) [1/sqrt(s)]: once the wheel rolls on, nothing
 shows the peak, and such a surface goes on moving (re-contamination takes seconds:
 Voltr & Lata 2015), where the filters' parameter drift is tuned on surfaces that hold.
-Chosen on the matrix's tune part: BRACKET_DRIFT's 0.011 left the cleaning sweep T26 at
-89.9 % coverage, 0.017 brings it to 94.9 % (accept part: A26 69 -> 83 %, A43 73 -> 82 %);
-no other run changes."""
+Chosen on the matrix's tune part: 0.011 leaves the cleaning sweep T26 at 89.9 % coverage,
+0.017 brings it to 94.9 % (accept part: A26 69 -> 83 %, A43 73 -> 82 %); no other run
+changes."""
 PROBE_SHARE = 0.5
-"""Share of the model's s_opt at or beyond which the creepage probes the peak [-]."""
+"""Share of the model's s_opt at or beyond which the creepage probes the peak [-]: there
+Polach's (2005) dry and wet curves on the rig's contact transmit 94-95 % of their peak
+(80 and 300 km/h), so the rails show its level."""
 EFFECT_LIFT_SPREAD = 1.0
 """Std of the published limit per unit of the relative change of the effects' friction
 scale since the data last showed the curve [-]: that change is the effect model's word
@@ -392,17 +393,19 @@ class LimitGuard:
         if len(self._recent_creepage) == DEMONSTRATION_RUN:
             self.peak_creepage_seen = max(self.peak_creepage_seen, min(self._recent_creepage))
 
-    def _unprobed_spread(self, lim: LimitEstimate) -> float:
-        """Relative std [-] of a limit the rails have not probed for a while, on a surface
-        seen to move (:data:`MOVED_DRIFT`): 0 while bracketed (the bracket ages itself),
-        before the surface was seen to move, and while the creepage is at
-        :data:`PROBE_SHARE` of the model's s_opt ``lim.optimal_creepage`` or beyond (then
-        noted as the latest probe)."""
-        d = self.demonstrated
-        recent = max(self._recent_creepage, default=0.0)
-        if recent >= PROBE_SHARE * abs(lim.optimal_creepage):
+    def _note_probe(self, optimal_creepage: float) -> None:
+        """The creepage probes the peak now if one of the last readings surely reached
+        :data:`PROBE_SHARE` of the model's s_opt ``optimal_creepage`` [-]."""
+        if max(self._recent_creepage, default=0.0) >= PROBE_SHARE * abs(optimal_creepage):
             self._probed_at = self._stamp
-        if not self._moved or d.bracketed or not self._stamp >= self._probed_at:
+
+    def _unprobed_spread(self) -> float:
+        """Relative std [-] of a limit the rails have not probed since :meth:`_note_probe`,
+        on a surface seen to move (:data:`MOVED_DRIFT`): 0 while bracketed (the bracket
+        ages itself) and before the surface was seen to move."""
+        if not self._moved or self.demonstrated.bracketed:
+            return 0.0
+        if not self._stamp >= self._probed_at:  # also never probed (NaN)
             return 0.0
         return MOVED_DRIFT * math.sqrt(self._stamp - self._probed_at)
 
@@ -418,7 +421,8 @@ class LimitGuard:
         widened = widen_for_extrapolation(base, d.value, self.peak_creepage_seen, d.peak_unlocated)
         trusted = trusted_limit(widened, self.demonstrated, self.consistency)
         limit = trusted.limit if self._fallen is None else self._fallen.hold(trusted.limit, d.value)
-        limit = limit.scaled(1.0, self._unprobed_spread(lim) * abs(limit.adhesion_limit))
+        self._note_probe(lim.optimal_creepage)
+        limit = limit.scaled(1.0, self._unprobed_spread() * abs(limit.adhesion_limit))
         lift = friction_scale / self._shown_scale - 1.0  # the effects' word alone
         pending = self._flagged.pending_move  # a flagged change not yet judged
         relative = math.hypot(EFFECT_LIFT_SPREAD * lift, pending)

@@ -143,14 +143,3 @@ def draw_replay(path: Path, figure: ReplayFigure) -> None:
     for ax in (ax_s, ax_mu, ax_curve):
         ax.grid(True, alpha=0.3)
     fig.savefig(path, dpi=110)
-
-
-def plot_replay(
-    path: Path,
-    series: Mapping[str, Series],
-    last: Mapping[str, AdhesionEstimate],
-    estimator: AdhesionEstimator,
-    title: str,
-) -> None:
-    """:func:`draw_replay` of :func:`replay_figure`, in this process."""
-    draw_replay(path, replay_figure(series, last, estimator, title))

@@ -294,7 +294,6 @@ def replay(
 
     sample_count = len(samples)
     stamps = (samples[0].stamp, samples[-1].stamp) if samples else (0.0, 0.0)
-    del samples
 
     warnings = list(recording.warnings)
     if live is not None:
