@@ -12,6 +12,11 @@ from scipy.stats import chi2
 
 from wheel_rail_adhesion.bag.diagnostics import diagnostics_message
 from wheel_rail_adhesion.bag.messages import estimate_message, estimates_from_message
+from wheel_rail_adhesion.estimation.after_change import (
+    FALL_EXPONENT,
+    FALLEN_SPREAD,
+    FORGOTTEN_BOUND_SPREAD,
+)
 from wheel_rail_adhesion.estimation.consistency import InnovationConsistency
 from wheel_rail_adhesion.estimation.demonstrated import (
     DEMONSTRATION_RUN,
@@ -25,9 +30,6 @@ from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
     EFFECT_LIFT_SPREAD,
-    FALL_EXPONENT,
-    FALLEN_SPREAD,
-    FORGOTTEN_BOUND_SPREAD,
     MOVED_DRIFT,
     RECOVERY_SPREAD,
     WORK_SPREAD,
@@ -354,38 +356,6 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
                 mu = factor * _curve(float(s_down))
                 g.observe(measurement(6.0 + 0.02 * i, float(s_down), mu), 1.0, False)
             assert g.publish(lim).limit.adhesion_limit == pytest.approx(lim.adhesion_limit)
-
-
-def test_the_fall_exponent_is_how_far_polachs_peak_moves_against_its_falling_branch() -> None:
-    """FALL_EXPONENT and FALLEN_SPREAD from Polach's (2005) dry and wet sets on the bundled
-    rig's contact: ln(peak ratio) / ln(branch ratio) over s = 0.03-0.3 at 80-300 km/h has
-    its median at FALL_EXPONENT, and 2 FALLEN_SPREAD either side span its range."""
-    from wheel_rail_adhesion.physics.contact import ContactPatch
-    from wheel_rail_adhesion.physics.friction_laws import make_friction_law
-    from wheel_rail_adhesion.physics.peak import model_adhesion_limit
-    from wheel_rail_adhesion.physics.polach import PolachModel
-    from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG
-    from wheel_rail_adhesion.sim.true_contact import POLACH_DRY, POLACH_WET
-
-    rig = BUNDLED_RIG
-    patch = ContactPatch(rig.contact_semi_axis_a, rig.contact_semi_axis_b, rig.normal_load)
-    sets = [
-        (PolachModel(patch, k_A=c.k_A, k_S=c.k_S), make_friction_law(c.law, **c.parameters))
-        for c in (POLACH_DRY, POLACH_WET)
-    ]
-    exponents = []
-    for kmh in (80, 140, 200, 260, 300):
-        v = kmh / 3.6
-        (dry, dry_law), (wet, wet_law) = sets
-        peaks = (
-            model_adhesion_limit(dry, dry_law, v).adhesion_max
-            / model_adhesion_limit(wet, wet_law, v).adhesion_max
-        )
-        for s in (0.03, 0.05, 0.1, 0.15, 0.2, 0.3):
-            branch = float(dry.adhesion(s, v, dry_law)) / float(wet.adhesion(s, v, wet_law))
-            exponents.append(math.log(float(peaks)) / math.log(branch))
-    assert float(np.median(exponents)) == pytest.approx(FALL_EXPONENT, abs=0.01)
-    assert max(exponents) - min(exponents) == pytest.approx(4.0 * FALLEN_SPREAD, abs=0.05)
 
 
 def test_a_change_flagged_before_any_bracket_forgets_at_once() -> None:

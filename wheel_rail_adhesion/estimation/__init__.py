@@ -18,6 +18,7 @@ Modules:
     extrapolation: sigma for what the model extrapolates beyond the data (for trust).
     falling_branch: a bracketed peak's falling branch as the rails showed it (for trust).
     flagged_change: whether a change flagged beyond a bracketed peak was one (for trust).
+    after_change: what a forgotten surface still says of the limit (for trust).
     settings: the estimator's settings (``EstimatorConfig``) and their params keys.
     estimator: the estimator that runs all of it per axle.
     outputs: what it says per axle (``AdhesionEstimate``, ``AxleStatus``).
@@ -28,6 +29,7 @@ May import: numpy, scipy, filterpy, numba; :mod:`~wheel_rail_adhesion.physics`,
 """
 
 __all__ = [
+    "after_change",
     "alignment",
     "consistency",
     "creep_curve",

@@ -55,15 +55,17 @@ peak, where the falling branch tells (:mod:`~wheel_rail_adhesion.estimation.flag
 as high as before, the flag was false and the peak stays; risen, the peak rises by as much
 and sigma carries the rise (as a recovery, above); fallen, or unknown (a creepage that
 came down across the flag, where the branch's own slope lifts |mu|), the surface is
-forgotten; until then, sigma carries the move the readings since the flag show. A fallen
-surface's peak lies below the old one by the branch's fall, about 1.4 times over in log
-terms (:data:`FALL_EXPONENT`): a model above that, by more than its 2-sigma band, is held
-there until the data locate the new peak. Where the data cannot tell whether the surface
-changed, it is forgotten, but sigma reaches the bound it forgot until the creepage is back
-at the bound's (:data:`FORGOTTEN_BOUND_SPREAD`): a change flagged on the rising branch
-below the bound's creepage (a release, a slip controller backing off: the adhesion there
-tells the friction little, and a model re-opened on it fits a peak at the data's end), and
-an unknown verdict (the creepage came down across the flag).
+forgotten; until then, sigma carries the move the readings since the flag show. What the
+forgotten surface still says is :mod:`~wheel_rail_adhesion.estimation.after_change`'s: a
+fallen surface's peak lies below the old one by more than the branch's fall
+(:class:`~.after_change.FallenPeak`): a model above it, by more than its 2-sigma band, is
+held there until the data locate the new peak. Where the data cannot tell whether the
+surface changed, it is forgotten, but sigma reaches the bound it forgot until the
+creepage is back at the bound's (:class:`~.after_change.ForgottenBound`): a change
+flagged on the rising branch below the bound's creepage (a release, a slip controller
+backing off: the adhesion there tells the friction little, and a model re-opened on it
+fits a peak at the data's end), and an unknown verdict (the creepage came down across the
+flag).
 
 A surface the data have seen move (cleaned by the sliding) may go on moving once the wheel
 rolls on and nothing shows the peak: while the creepage stays below half the model's s_opt,
@@ -81,12 +83,12 @@ import math
 from collections import deque
 from dataclasses import dataclass, replace
 
+from wheel_rail_adhesion.estimation.after_change import FallenPeak, ForgottenBound
 from wheel_rail_adhesion.estimation.consistency import InnovationConsistency
 from wheel_rail_adhesion.estimation.demonstrated import (
     DEMONSTRATION_RUN,
     DEMONSTRATION_SIGMAS,
     RECOVERY_MIN,
-    REVISIT_BAND,
     DemonstratedAdhesion,
     sure_creepage,
 )
@@ -136,27 +138,6 @@ between Polach's (2005) wet and dry sets on the rig's contact the peak rises by 
 the branch at s = 0.05-0.3 by x1.28-1.83, up to 2.4 times less in log terms. Chosen on the
 matrix's tune part: 1.5 leaves the wet-to-dry sweep T19 at 60 % coverage, 2 brings it to
 99 % (accept part: A18 68 -> 99.6 %); no other run changes."""
-FORGOTTEN_BOUND_SPREAD = 0.6
-"""Std of the published limit per unit of its gap below a bound that a flagged change
-forgot where the data cannot tell whether it still holds [-] (module docstring), until the
-creepage is back at that bound's revisit band. The flag may be true (a WSP release onto wet
-rail) or false (a creep curve that misfits the rising branch, a surface cooling as the
-wheel comes down the falling branch): 2 sigma reaches 1.2 gaps, past the old bound, which
-lay 2 measurement sigmas below the old peak. Chosen on the matrix's tune part, on the
-rising branch: 0.5 lifts the coverage of the sweep whose release was flagged, T12, 88 ->
-94.5 %, 0.6 to 99.8 % (the WSP cycling run T16 90 -> 98.5 %; accept part: A17 93 -> 96 %);
-no run's coverage falls. For an unknown verdict too: the thermal sweep T24, flagged as it
-cooled on the way down, 88 -> 100 %; no other run changes."""
-FALL_EXPONENT = 1.44
-"""How many times as far as the falling branch the peak moves, in log terms, across a change
-of surface [-]: the fallen peak is the old peak times the branch's ratio to this power
-(:class:`_Fallen`). Polach's curve scales with f at the peak and beyond alike, but a
-surface change moves the falling friction too: between Polach's (2005) dry and wet sets on
-the rig's contact, ln(peak ratio) / ln(branch ratio) over s = 0.03-0.3 at 80-300 km/h
-lies in 0.93-2.37, median 1.44 (the peak moves x1.77-1.79, the branch x1.28-1.86)."""
-FALLEN_SPREAD = 0.36
-"""Std of the fallen peak's log per unit of |ln(branch ratio)| [-]: a quarter of the
-0.93-2.37 range of :data:`FALL_EXPONENT`, so that 2 sigma spans it."""
 MOVED_DRIFT = 0.017
 """Relative std the model's limit gains per sqrt(s) while the creepage stays below
 :data:`PROBE_SHARE` of the model's s_opt, on a surface the data have seen move (a falling
@@ -230,54 +211,6 @@ def trusted_limit(
     return TrustedLimit(out, refuted or consistency.mismatch)
 
 
-@dataclass(frozen=True, slots=True)
-class _Forgotten:
-    """A bound that a flagged change forgot while the data cannot tell whether it still
-    holds: its |mu| and |s| [-], and whether the creepage was beyond it (``above``: on the
-    falling branch) or below it (on the rising branch) when it was forgotten."""
-
-    value: float
-    creepage: float
-    above: bool
-
-    def reached(self, s: float) -> bool:
-        """Whether creepage ``s`` [-] has come to the bound's revisit band from its side."""
-        if self.above:
-            return s <= self.creepage * REVISIT_BAND
-        return s * REVISIT_BAND >= self.creepage
-
-
-@dataclass(frozen=True, slots=True)
-class _Fallen:
-    """A bracketed peak a flagged change was judged to have lowered (:data:`Verdict.FELL`):
-    the old peak times the falling branch's ``ratio`` [-] across the flag to the power
-    :data:`FALL_EXPONENT` (``peak`` [-]), and the old bound's |s| [-]. Until the data locate
-    the new peak (a new bracket, or the creepage back down at the old bound's, where the
-    rising branch shows it), a model above it by more than its band is held there: a model
-    re-opened on the new surface's falling branch alone keeps the old peak's friction (a
-    dry peak 75 % above the wet one)."""
-
-    peak: float
-    ratio: float
-    creepage: float
-
-    def located(self, s: float, bracketed: bool) -> bool:
-        """Whether creepage ``s`` [-] (or a new ``bracketed`` peak) locates the new peak."""
-        return bracketed or s <= self.creepage * REVISIT_BAND
-
-    def hold(self, lim: LimitEstimate, bound: float) -> LimitEstimate:
-        """``lim`` held at the fallen peak (never below the demonstrated ``bound`` [-]),
-        with :data:`FALLEN_SPREAD`'s sigma, where it lies above the fallen peak's 2-sigma
-        band (the data refute it); ``lim`` as it is otherwise."""
-        spread = FALLEN_SPREAD * abs(math.log(self.ratio))
-        cap = max(self.peak, bound)
-        if abs(lim.adhesion_limit) <= cap * math.exp(2.0 * spread):
-            return lim
-        sign = -1.0 if lim.adhesion_limit < 0 else 1.0
-        std = spread * cap
-        return LimitEstimate(sign * cap, std, lim.optimal_creepage, lim.optimal_creepage_std)
-
-
 class LimitGuard:
     """The checks of one axle (module docstring): the largest creepage and the adhesion
     seen since the last change of surface, and the NIS window of the leading law filter.
@@ -292,8 +225,8 @@ class LimitGuard:
         self._recent_creepage: deque[float] = deque(maxlen=DEMONSTRATION_RUN)
         self._flagged = FlaggedChange(DEMONSTRATION_RUN)
         self._shown_scale = 1.0  # the effects' friction scale when the data last showed it
-        self._forgotten: _Forgotten | None = None  # FORGOTTEN_BOUND_SPREAD
-        self._fallen: _Fallen | None = None  # FALLEN_SPREAD
+        self._forgotten: ForgottenBound | None = None
+        self._fallen: FallenPeak | None = None
         self._stamp = math.nan  # the newest measurement's [s]
         self._probed_at = math.nan  # when the creepage last probed the peak (MOVED_DRIFT) [s]
         self._moved = False  # the surface was seen to move (MOVED_DRIFT)
@@ -362,10 +295,10 @@ class LimitGuard:
         self._forget_keeping_bound(above=False)  # kept while the creepage stays below it
 
     def _forget_keeping_bound(self, *, above: bool) -> None:
-        """Forget the surface, but keep its bound in sigma (:data:`FORGOTTEN_BOUND_SPREAD`)
+        """Forget the surface, but keep its bound in sigma (:class:`~.after_change.ForgottenBound`)
         until the creepage reaches the bound's from ``above`` it or from below."""
         d = self.demonstrated
-        forgotten = _Forgotten(d.value, d.creepage, above) if d.value > 0.0 else None
+        forgotten = ForgottenBound(d.value, d.creepage, above) if d.value > 0.0 else None
         self.forget_surface()
         self._forgotten = forgotten
 
@@ -377,10 +310,9 @@ class LimitGuard:
         elif verdict is Verdict.FELL:
             d = self.demonstrated
             peak = (d.value + DEMONSTRATION_SIGMAS * d.sigma) * d.recovery * d.decline
-            fallen = _Fallen(peak * ratio**FALL_EXPONENT, ratio, d.creepage)
+            fallen = FallenPeak.across(peak, ratio, d.creepage)  # below by more than the fall
             self.forget_surface()
-            if ratio > 0.0:  # the new peak lies below by the branch's fall, and more
-                self._fallen = fallen
+            self._fallen = fallen
         elif verdict is Verdict.ROSE:
             self.demonstrated.rise(ratio, s)
 
@@ -428,8 +360,8 @@ class LimitGuard:
         relative = math.hypot(EFFECT_LIFT_SPREAD * lift, pending)
         spread = relative * friction_scale * limit.adhesion_limit
         if self._forgotten is not None:
-            gap = max(self._forgotten.value - abs(limit.adhesion_limit), 0.0)
-            spread = math.hypot(spread, FORGOTTEN_BOUND_SPREAD * gap * friction_scale)
+            forgotten = self._forgotten.spread(limit.adhesion_limit) * friction_scale
+            spread = math.hypot(spread, forgotten)
         return TrustedLimit(limit.scaled(friction_scale, spread), trusted.mismatch)
 
 
