@@ -98,3 +98,47 @@ def test_a_long_recording_is_drawn_at_every_kth_estimate(
     assert len(data_lines) == 4  # creepage, adhesion, limit over time; the (s, mu) pairs
     assert all(len(x) == -(-n // 4) <= POINTS_PER_LINE for x in data_lines)
     assert data_lines[0][-1] == pytest.approx((n - 1) * 0.02)  # the last estimate is drawn
+
+
+def test_flagged_changes_of_surface_are_marked_and_the_first_band_does_not_set_the_range(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Each flagged change of surface is a dashed vertical line at its time since the
+    figure's start on both time plots, with one legend entry per axle; the adhesion plot's
+    range holds the adhesion and the limit's band as it is for most of the recording, not
+    the wide band of the first readings (which runs off the plot)."""
+    from types import SimpleNamespace
+
+    from conftest import rig_of
+    from matplotlib.figure import Figure
+
+    from wheel_rail_adhesion.estimation.estimator import AdhesionEstimator
+    from wheel_rail_adhesion.replay.plot import Series, draw_replay, replay_figure
+
+    rig = rig_of("rig_dry_120kmh")
+    n = 1000
+    wide = 10  # the first 1 % of the estimates, before the creepage showed the curve
+    series = Series(
+        t=[100.0 + k * 0.02 for k in range(n)],
+        creepage=[0.01] * n,
+        adhesion=[0.2] * n,
+        limit=[0.3] * n,
+        limit_std=[0.5] * wide + [0.01] * (n - wide),
+        vehicle_speed=[30.0] * n,
+        surface_changes=[104.0, 110.0],
+    )
+    drawn: list[Figure] = []
+    monkeypatch.setattr(Figure, "savefig", lambda self, *_, **__: drawn.append(self))
+    last = {rig.axles[0]: SimpleNamespace(optimal_creepage=0.02)}
+    figure = replay_figure({rig.axles[0]: series}, last, AdhesionEstimator(rig), "changes")
+    assert list(figure.axles[0].surface_changes) == pytest.approx([4.0, 10.0])
+    draw_replay(tmp_path / "replay.png", figure)
+    ax_s, ax_mu = drawn[0].axes[:2]
+    for ax in (ax_s, ax_mu):
+        marks = [line.get_xdata()[0] for line in ax.get_lines() if line.get_linestyle() == "--"]
+        assert marks == pytest.approx([4.0, 10.0])
+    labels = [t.get_text() for ax in (ax_s, ax_mu) for t in ax.get_legend().get_texts()]
+    assert labels.count(f"{rig.axles[0]} surface change") == 1
+    low, high = ax_mu.get_ylim()
+    assert low < 0.2 and high > 0.3 + 2 * 0.01  # the adhesion and the band as it is
+    assert high < 0.3 + 2 * 0.5 and low > 0.3 - 2 * 0.5  # the first band runs off the plot

@@ -11,6 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import claims
 import pytest
 import yaml
 from conftest import BAGS, recording_samples
@@ -91,14 +92,21 @@ def expected() -> list[AdhesionEstimate]:
     return estimator_outputs(recording_samples(RECORDING))
 
 
+TEXT_COLUMNS = ("axle", "friction_law", "status", "surface_change")
+"""The columns of estimates.csv that hold the estimate's field as its text."""
+
+
 def assert_rows_equal(rows: list[list[str]], estimates: list[AdhesionEstimate]) -> None:
     """Rows equal the estimates: stamps and names exactly, values to 1e-9 (in another
     process numpy's SIMD sums may round the last bit differently)."""
     assert len(rows) == len(estimates)
+    numbers = [c for c in CSV_COLUMNS[2:] if c not in TEXT_COLUMNS]
+    at = {c: CSV_COLUMNS.index(c) for c in CSV_COLUMNS}
     for row, e in zip(rows, estimates, strict=True):
-        assert float(row[0]) == e.stamp and row[1] == e.axle and row[8] == e.friction_law
-        assert [float(x) for x in row[2:8]] == pytest.approx(
-            [getattr(e, c) for c in CSV_COLUMNS[2:8]], rel=1e-9, abs=1e-12
+        assert float(row[0]) == e.stamp
+        assert [row[at[c]] for c in TEXT_COLUMNS] == [str(getattr(e, c)) for c in TEXT_COLUMNS]
+        assert [float(row[at[c]]) for c in numbers] == pytest.approx(
+            [getattr(e, c) for c in numbers], rel=1e-9, abs=1e-12
         )
 
 
@@ -118,9 +126,30 @@ def test_csv_has_exactly_the_columns_and_the_estimators_outputs(
     assert header == list(CSV_COLUMNS)
     assert ",".join(header) == (
         "t,axle,vehicle_speed,creepage,adhesion,adhesion_limit,"
-        "adhesion_limit_std,optimal_creepage,friction_law"
+        "adhesion_limit_std,optimal_creepage,friction_law,"
+        "optimal_creepage_std,law_probability,status,surface_change,creepage_offset"
     )
     assert_rows_equal(rows, expected)
+
+
+def test_csv_says_the_status_and_where_the_surface_changed(tmp_path: Path) -> None:
+    """On the dry-to-wet recording the CSV's surface_change column is True on the one
+    estimate the estimator flagged (the replay's surface_changes counter), as soon after
+    the water (truth.csv's layer h leaving 0) as the README says, and the status column
+    holds the estimator's statuses."""
+    bag = BAGS / "rig_dry_to_wet_160kmh"
+    summary = replay(bag, params=None, law=None, out_dir=tmp_path / "out", progress=False)
+    header, rows = read_csv(summary.estimates_csv)
+    flagged = [
+        float(r[header.index("t")]) for r in rows if r[header.index("surface_change")] == "True"
+    ]
+    assert len(flagged) == summary.counters["surface_changes"] == 1
+    truth = list(csv.DictReader((bag / "truth.csv").open()))
+    water = next(float(r["t"]) for r in truth if float(r["h"]) > 0.0)
+    assert 0.0 <= flagged[0] - water <= claims.error_bound(claims.SURFACE_FLAG_DELAY)
+    statuses = {r[header.index("status")] for r in rows}
+    assert statuses <= {"ok", "not_excited", "low_confidence", "model_mismatch"}
+    assert "ok" in statuses and "not_excited" in statuses
 
 
 def test_output_bag_holds_the_nodes_topics(

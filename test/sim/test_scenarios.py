@@ -49,16 +49,16 @@ def test_the_recording_is_motoring(traction_sweep: tuple[Path, Path]) -> None:
     )
 
 
+NUMBERS = ("t", "creepage", "adhesion", "adhesion_limit", "adhesion_limit_std", "optimal_creepage")
+"""The numeric columns of estimates.csv this rehearsal reads."""
+
+
 def test_replayed_estimates_keep_the_signs_and_match_the_truth(
     traction_sweep: tuple[Path, Path],
 ) -> None:
     bag, estimates_csv = traction_sweep
     rows = list(csv.DictReader(estimates_csv.open()))
-    est = {
-        k: np.array([float(r[k]) for r in rows])
-        for k in rows[0]
-        if k not in ("axle", "friction_law")
-    }
+    est = {k: np.array([float(r[k]) for r in rows]) for k in NUMBERS}
     assert len(rows) == pytest.approx(750, abs=5)  # 50 Hz for 15 s: no stale traction input
     motoring = est["creepage"] < -0.005
     assert motoring.sum() > 450

@@ -34,6 +34,8 @@ class Series:
     limit: list[float] = field(default_factory=list)
     limit_std: list[float] = field(default_factory=list)
     vehicle_speed: list[float] = field(default_factory=list)
+    surface_changes: list[float] = field(default_factory=list)
+    """Stamps [s] of the estimates whose measurement revealed a new surface."""
 
 
 @dataclass(frozen=True)
@@ -41,7 +43,8 @@ class AxleTrace:
     """One axle as the figure draws it, thinned to :data:`POINTS_PER_LINE`: time since the
     figure's start t [s], s [-], mu [-], the limit and its std [-]; the fitted curve at the
     final parameters (``curve_creepage`` [-], ``curve_adhesion`` [-], its legend label);
-    ``index``: the axle's place among the recording's (its colour)."""
+    ``index``: the axle's place among the recording's (its colour); ``surface_changes``:
+    the times since the figure's start [s] of the flagged changes of surface (all kept)."""
 
     axle: str
     index: int
@@ -53,6 +56,7 @@ class AxleTrace:
     curve_creepage: NDArray[np.float64]
     curve_adhesion: NDArray[np.float64]
     curve_label: str
+    surface_changes: NDArray[np.float64] = field(default_factory=lambda: np.empty(0))
 
 
 @dataclass(frozen=True)
@@ -100,6 +104,7 @@ def replay_figure(
                 curve_creepage=grid_s,
                 curve_adhesion=np.asarray(f.curve.adhesion(f.mean, grid_s, speed)),
                 curve_label=f"{axle}: {bank.names[best]} at V = {speed:.1f} m/s",
+                surface_changes=np.asarray(s.surface_changes, dtype=float) - t0,
             )
         )
     return ReplayFigure(title, t0, tuple(traces))
@@ -122,6 +127,11 @@ def draw_replay(path: Path, figure: ReplayFigure) -> None:
         ax_mu.plot(a.t, a.limit, color=colour, lw=1.4, label=f"{a.axle} limit")
         low, high = a.limit - 2 * a.limit_std, a.limit + 2 * a.limit_std
         ax_mu.fill_between(a.t, low, high, color=colour, alpha=0.2)
+        for k, t in enumerate(a.surface_changes):
+            label = f"{a.axle} surface change" if k == 0 else None
+            for ax in (ax_s, ax_mu):
+                ax.axvline(t, color=colour, ls="--", lw=0.9, alpha=0.8, label=label)
+                label = None  # one legend entry per axle, in the creepage plot
         ax_curve.plot(a.creepage, a.adhesion, ".", color=colour, ms=2, alpha=0.4)
         ax_curve.plot(a.curve_creepage, a.curve_adhesion, color=colour, lw=1.6, label=a.curve_label)
     ax_s.set_ylabel("creepage s [-]")
@@ -134,6 +144,7 @@ def draw_replay(path: Path, figure: ReplayFigure) -> None:
     ax_s.legend(loc="upper right", fontsize="small")
     ax_mu.set_xlabel(f"time since {figure.t0:.3f} s [s]")
     ax_mu.set_ylabel("adhesion mu [-]")
+    ax_mu.set_ylim(*_adhesion_range(figure.axles))
     ax_mu.legend(loc="upper right", fontsize="small", ncols=2)
     ax_mu.set_title("adhesion and limit mu_max +-2 sigma", fontsize="medium")
     ax_curve.set_xlabel("creepage s [-]")
@@ -143,3 +154,17 @@ def draw_replay(path: Path, figure: ReplayFigure) -> None:
     for ax in (ax_s, ax_mu, ax_curve):
         ax.grid(True, alpha=0.3)
     fig.savefig(path, dpi=110)
+
+
+def _adhesion_range(axles: tuple[AxleTrace, ...]) -> tuple[float, float]:
+    """The adhesion plot's y range [-]: the measured adhesion and the limit, and the limit's
+    +-2 sigma band where it lies for most of the recording (the 2nd percentile of its lower
+    edge, the 98th of its upper one), so that the wide band of the first readings, before
+    the creepage has shown the curve, does not flatten the rest: it runs off the plot."""
+    seen = np.concatenate([np.concatenate([a.adhesion, a.limit]) for a in axles])
+    lower = np.concatenate([a.limit - 2.0 * a.limit_std for a in axles])
+    upper = np.concatenate([a.limit + 2.0 * a.limit_std for a in axles])
+    low = min(float(np.nanmin(seen)), float(np.nanpercentile(lower, 2.0)))
+    high = max(float(np.nanmax(seen)), float(np.nanpercentile(upper, 98.0)))
+    margin = 0.05 * max(high - low, 1e-3)
+    return low - margin, high + margin

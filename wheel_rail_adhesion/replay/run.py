@@ -141,6 +141,8 @@ class _Outputs:
             s.limit.append(out.adhesion_limit)
             s.limit_std.append(out.adhesion_limit_std)
             s.vehicle_speed.append(out.vehicle_speed)
+            if out.surface_change:
+                s.surface_changes.append(out.stamp)
             self.last[out.axle] = out
         self.reporter.observe(outputs)
 

@@ -48,9 +48,19 @@ CSV_COLUMNS = (
     "adhesion_limit_std",
     "optimal_creepage",
     "friction_law",
+    "optimal_creepage_std",
+    "law_probability",
+    "status",
+    "surface_change",
+    "creepage_offset",
 )
 """Columns of estimates.csv: t [s], axle, V [m/s], s [-], mu [-], mu_max [-], its std [-],
-s_opt [-], friction law."""
+s_opt [-], the most probable friction law, s_opt's std [-], the law's probability [-], the
+status (ok, not_excited, low_confidence, model_mismatch), whether this estimate's
+measurement revealed a new surface (True/False), the radius calibration's creepage offset
+[-] (:class:`~wheel_rail_adhesion.estimation.outputs.AdhesionEstimate`). The first nine
+columns are as they always were; later ones are appended, so readers by position keep
+working."""
 _csv_row = operator.attrgetter("stamp", *CSV_COLUMNS[1:])
 """The CSV row of an estimate (column ``t`` is its stamp [s])."""
 CSV_NAME = "estimates.csv"
