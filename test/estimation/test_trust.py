@@ -397,6 +397,27 @@ def test_a_change_flagged_on_the_rising_branch_keeps_the_forgotten_bound_in_sigm
     assert controlled.publish(lim).limit.adhesion_limit_std < FORGOTTEN_BOUND_SPREAD * 0.03
 
 
+def test_a_later_flag_does_not_settle_a_bound_an_earlier_one_forgot() -> None:
+    """Released from past a peak of 0.3, a change is flagged at s = 0.002 and the old bound
+    is forgotten, kept in sigma; the rails then show 0.12 at s = 0.004 and a second flag
+    there forgets that bound too. The data have still not been back at the first bound's
+    creepage, so sigma still reaches it (a lower bound forgotten later does not replace
+    it)."""
+    g = _bracketed_and_held()
+    for i, s in enumerate(np.geomspace(0.3, 0.002, 50)):  # the release
+        g.observe(measurement(5.0 + 0.02 * i, float(s), _curve(float(s))), 1.0, False)
+    first = g.demonstrated.value
+    for i in range(DEMONSTRATION_RUN):
+        g.observe(measurement(6.0 + 0.02 * i, 0.002, _curve(0.002)), 50.0, i == 0)
+    for i in range(20):  # a lower bound shown on the new surface
+        g.observe(measurement(6.2 + 0.02 * i, 0.004, 0.12), 1.0, False)
+    assert 0.1 < g.demonstrated.value < 0.5 * first
+    for i in range(DEMONSTRATION_RUN):  # flagged again
+        g.observe(measurement(6.8 + 0.02 * i, 0.004, 0.09), 50.0, i == 0)
+    lim = LimitEstimate(0.1, 0.004, 0.005, 0.001)  # a model re-opened on the rising branch
+    assert g.publish(lim).limit.adhesion_limit_std >= FORGOTTEN_BOUND_SPREAD * (first - 0.1)
+
+
 def test_limit_never_below_the_demonstrated_adhesion() -> None:
     d = DemonstratedAdhesion()
     for i in range(3):

@@ -6,7 +6,9 @@ a bracketed peak). Two things the old surface showed still bound the new one for
 - :class:`ForgottenBound`: a bound forgotten where the data cannot tell whether it still
   holds (a change flagged on the rising branch below the bound's creepage, where the
   adhesion tells the friction little; a verdict the falling branch could not give). Until
-  the creepage is back at the bound's, sigma reaches it (:data:`FORGOTTEN_BOUND_SPREAD`).
+  the creepage is back at the bound's, sigma reaches it (:data:`FORGOTTEN_BOUND_SPREAD`),
+  whatever later flags forget meanwhile (a release flagged twice on its way down: the
+  lower bound the second flag forgets does not settle the first).
 - :class:`FallenPeak`: a peak the falling branch showed to have fallen. Polach's curve
   scales with the friction f at the peak and beyond alike, but a change of surface moves
   the falling friction too, so the peak falls further than the branch

@@ -299,7 +299,10 @@ class LimitGuard:
         until the creepage reaches the bound's from ``above`` it or from below."""
         d = self.demonstrated
         forgotten = ForgottenBound(d.value, d.creepage, above) if d.value > 0.0 else None
+        earlier = self._forgotten  # not yet revisited: a later flag does not settle it
         self.forget_surface()
+        if earlier is not None and (forgotten is None or earlier.value > forgotten.value):
+            forgotten = earlier
         self._forgotten = forgotten
 
     def _judge(self, verdict: Verdict, ratio: float, s: float) -> None:
