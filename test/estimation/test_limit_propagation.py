@@ -10,6 +10,7 @@ from filterpy.kalman import MerweScaledSigmaPoints, unscented_transform
 
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.limit_propagation import (
+    PLATEAU_SHARE,
     LimitEstimate,
     LimitPropagator,
     peak_moments,
@@ -72,13 +73,25 @@ def test_peak_moments_match_numpy_and_filterpys_unscented_transform() -> None:
     k_s = RNG.uniform(0.05, 0.4, size=rows)
     ratio = CreepCurve("polach_exponential", CONTACT).stiffness_ratio
     step = float(np.log(grid[1] / grid[0]))
-    (limit, limit_var), (creep, creep_var) = peak_moments(
-        friction, grid, ratio, k_a, k_s, step, points.Wm, points.Wc
+    (limit, limit_var), (creep, creep_var), plateau = peak_moments(
+        friction, grid, ratio, k_a, k_s, step, points.Wm, points.Wc, PLATEAU_SHARE
     )
     mean, var = _reference_moments(friction, grid, ratio, k_a, k_s, points.Wm, points.Wc)
     assert (limit, creep) == pytest.approx(tuple(mean), rel=1e-9)
     assert (limit_var, creep_var) == pytest.approx(tuple(var), rel=1e-7)
     assert limit_var > 0.0 and creep_var > 0.0
+    # the mean curve's (row 0) plateau: where it first reaches the share of its peak,
+    # interpolated in ln s between the grid points around it
+    row = polach_adhesion(grid, friction[0], ratio, k_a[0], k_s[0])
+    level = (
+        PLATEAU_SHARE
+        * _reference_moments(friction[:1], grid, ratio, k_a[:1], k_s[:1], np.ones(1), np.ones(1))[
+            0
+        ][0]
+    )
+    j = int(np.argmax(row >= level))
+    expected = np.exp(np.interp(level, row[j - 1 : j + 1], np.log(grid[j - 1 : j + 1])))
+    assert plateau == pytest.approx(expected, rel=1e-9)
 
 
 @pytest.mark.parametrize(
@@ -104,6 +117,35 @@ def test_a_certain_curve_has_the_limit_of_the_full_analysis(law: str, values) ->
     assert lim.adhesion_limit == pytest.approx(float(full.adhesion_max), rel=2e-4)
     assert lim.optimal_creepage == pytest.approx(float(full.optimal_creepage), rel=0.05)
     assert lim.adhesion_limit_std < 1e-5
+
+
+def test_a_flat_topped_curve_reaches_its_limit_well_before_s_opt() -> None:
+    """The plateau creepage of a certain curve is where the full analysis's curve, on a fine
+    grid, first transmits PLATEAU_SHARE of its peak (to a tenth of a grid step), below
+    s_opt; the further below, the flatter the curve's top (friction that hardly falls with
+    the sliding speed, B small, against one that falls quickly)."""
+    curve = CreepCurve("polach_exponential", CONTACT)
+    propagator = LimitPropagator(curve)
+    fine = np.geomspace(1e-4, 0.4, 20_000)
+    shares = []
+    for falling in (0.02, 2.0):
+        params = {"mu0": 0.4, "A": 0.4, "B": falling, "k_A": 0.7, "k_S": 0.25}
+        lim = propagator.propagate(_unbounded(curve, params), np.eye(curve.dim) * 1e-12, 35.0)
+        law = make_friction_law("polach_exponential", mu0=0.4, A=0.4, B=falling)
+        mu = PolachModel(CONTACT, 0.7, 0.25).adhesion(fine, 35.0, law)
+        expected = float(fine[int(np.argmax(mu >= PLATEAU_SHARE * mu.max()))])
+        assert lim.plateau_creepage == pytest.approx(expected, rel=0.02)
+        shares.append(lim.plateau_creepage / lim.optimal_creepage)
+    flat, steep = shares
+    assert flat < steep < 1.0
+
+
+def test_the_plateau_share_is_a_brackets_spread() -> None:
+    """Within PLATEAU_SHARE of its peak the curve counts as at its peak, as a bracketed peak
+    counts as shown within BRACKET_SPREAD."""
+    from wheel_rail_adhesion.estimation.trust import BRACKET_SPREAD
+
+    assert pytest.approx(1.0 - BRACKET_SPREAD) == PLATEAU_SHARE
 
 
 def test_spread_of_the_limit_grows_with_the_covariance() -> None:

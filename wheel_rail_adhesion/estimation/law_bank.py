@@ -106,9 +106,11 @@ class LawBank:
             [lim.optimal_creepage_std for _, lim in used],
             weights,
         )
+        # where the mixture reaches its peak: the filters' plateaus weighted (NaN if any is)
+        plateau = float(weights @ np.array([lim.plateau_creepage for _, lim in used]))
         best = int(np.argmax(p))
         return BankLimit(
-            LimitEstimate(mean_limit[0], mean_limit[1], mean_creep[0], mean_creep[1]),
+            LimitEstimate(mean_limit[0], mean_limit[1], mean_creep[0], mean_creep[1], plateau),
             self.names[best],
             float(p[best]),
         )

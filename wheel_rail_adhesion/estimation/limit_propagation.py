@@ -28,15 +28,28 @@ from wheel_rail_adhesion.physics.polach import polach_adhesion_scalar
 
 Array = NDArray[np.float64]
 
+PLATEAU_SHARE = 0.99
+"""Share of its peak from which the mean curve counts as at its peak [-]
+(:attr:`LimitEstimate.plateau_creepage`): within 1 %, the spread a bracketed peak keeps
+beyond its measurement sigma (:data:`~wheel_rail_adhesion.estimation.trust.BRACKET_SPREAD`),
+so that a creepage there has shown the peak as well as a bracket shows it."""
+
 
 @dataclass(frozen=True, slots=True)
 class LimitEstimate:
-    """Adhesion limit mu_max [-] with std, and the creepage s_opt [-] where it occurs."""
+    """Adhesion limit mu_max [-] with std, and the creepage s_opt [-] where it occurs.
+
+    ``plateau_creepage``: the smallest |s| [-] from which the mean curve transmits
+    :data:`PLATEAU_SHARE` of its peak (NaN when not known): a curve with a flat top reaches
+    its limit's adhesion well before s_opt, and what the creepage has still to travel to
+    show the limit is measured to there (:mod:`~wheel_rail_adhesion.estimation.extrapolation`).
+    """
 
     adhesion_limit: float
     adhesion_limit_std: float
     optimal_creepage: float
     optimal_creepage_std: float
+    plateau_creepage: float = math.nan
 
     def scaled(self, factor: float, spread: float = 0.0) -> LimitEstimate:
         """The limit and its std [-] multiplied by ``factor`` [-], ``spread`` [-] added to
@@ -48,6 +61,7 @@ class LimitEstimate:
             math.hypot(self.adhesion_limit_std * factor, spread),
             self.optimal_creepage,
             self.optimal_creepage_std,
+            self.plateau_creepage,
         )
 
 
@@ -89,7 +103,7 @@ class LimitPropagator:
         friction, k_a, k_s = self.curve.friction_and_factors(
             sigmas[:, None, :], self._grid, vehicle_speed, friction_scale
         )
-        (limit, limit_var), (creepage, creepage_var) = peak_moments(
+        (limit, limit_var), (creepage, creepage_var), plateau = peak_moments(
             self._per_grid_point(friction),
             self._grid,
             self.curve.stiffness_ratio,
@@ -98,11 +112,13 @@ class LimitPropagator:
             self._step,
             self._points.Wm,
             self._points.Wc,
+            PLATEAU_SHARE,
         )
         creepage_std = math.sqrt(max(creepage_var, 0.0))
         if creepage >= self._grid[-2]:  # the peak lies at or beyond the grid's end
             creepage_std = max(creepage_std, creepage)
-        return LimitEstimate(limit, math.sqrt(max(limit_var, 0.0)), creepage, creepage_std)
+        limit_std = math.sqrt(max(limit_var, 0.0))
+        return LimitEstimate(limit, limit_std, creepage, creepage_std, plateau)
 
     def _per_grid_point(self, friction: Array) -> Array:
         """f as the kernel takes it: a C-ordered float array of one value per sigma point
@@ -166,9 +182,24 @@ def _weighted_moments(values: Array, wm: Array, wc: Array) -> tuple[float, float
     return mean, var
 
 
+@njit(cache=True)
+def _plateau_creepage(mu: Array, creepage: Array, level: float) -> float:
+    """The smallest creepage on the grid at which ``mu`` reaches ``level``, interpolated
+    linearly in ln s from the grid point below it; the grid's first creepage if it starts
+    there, NaN if it never does."""
+    for j in range(len(mu)):
+        if mu[j] >= level:
+            if j == 0:
+                return creepage[0]
+            share = (level - mu[j - 1]) / (mu[j] - mu[j - 1])
+            return creepage[j - 1] * (creepage[j] / creepage[j - 1]) ** share
+    return math.nan
+
+
 @njit(
-    "Tuple((UniTuple(float64, 2), UniTuple(float64, 2)))(float64[:, ::1], float64[::1], "
-    "float64, float64[::1], float64[::1], float64, float64[::1], float64[::1])",
+    "Tuple((UniTuple(float64, 2), UniTuple(float64, 2), float64))(float64[:, ::1], "
+    "float64[::1], float64, float64[::1], float64[::1], float64, float64[::1], float64[::1], "
+    "float64)",
     cache=True,
 )
 def peak_moments(
@@ -180,10 +211,13 @@ def peak_moments(
     log_step: float,
     wm: Array,
     wc: Array,
-) -> tuple[tuple[float, float], tuple[float, float]]:
+    plateau_share: float,
+) -> tuple[tuple[float, float], tuple[float, float], float]:
     """Weighted mean and variance of the global peak mu_max and of its creepage s_opt over
     the sigma points: the unscented transform's moments (filterpy's
-    ``unscented_transform`` with weights Wm, Wc, its diagonal).
+    ``unscented_transform`` with weights Wm, Wc, its diagonal); and the mean curve's (row
+    0, the first sigma point) plateau creepage: the smallest creepage at which it transmits
+    ``plateau_share`` of its peak, interpolated in ln s between grid points.
 
     Row r of ``friction`` (sigma points x grid points) is f on the log-spaced ``creepage``
     grid (step ``log_step`` in ln s) with reduction factors ``k_a[r]``, ``k_s[r]``; mu is
@@ -199,6 +233,7 @@ def peak_moments(
     peaks = np.empty(rows)
     peak_creepages = np.empty(rows)
     mu = np.empty(points)
+    plateau = math.nan
     for r in range(rows):
         best = 0
         for j in range(points):
@@ -208,7 +243,10 @@ def peak_moments(
             if mu[j] > mu[best]:
                 best = j
         peaks[r], peak_creepages[r] = _parabolic_peak(mu, creepage, best, log_step)
-    return _weighted_moments(peaks, wm, wc), _weighted_moments(peak_creepages, wm, wc)
+        if r == 0:
+            plateau = _plateau_creepage(mu, creepage, plateau_share * peaks[0])
+    moments = _weighted_moments(peaks, wm, wc), _weighted_moments(peak_creepages, wm, wc)
+    return moments[0], moments[1], plateau
 
 
 def _symmetric(cov: Array) -> Array:
