@@ -24,7 +24,7 @@ from wheel_rail_adhesion.estimation.demonstrated import (
     SPEED_SENSITIVITY,
     DemonstratedAdhesion,
 )
-from wheel_rail_adhesion.estimation.extrapolation import UNLOCATED_SPREAD
+from wheel_rail_adhesion.estimation.extrapolation import EXTRAPOLATION_SPREAD, UNLOCATED_SPREAD
 from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
@@ -34,6 +34,7 @@ from wheel_rail_adhesion.estimation.trust import (
     RECOVERY_SPREAD,
     WORK_SPREAD,
     LimitGuard,
+    ageing,
     trusted_limit,
 )
 
@@ -245,20 +246,27 @@ def test_a_surface_seen_to_move_ages_while_the_creepage_does_not_probe_the_peak(
     released to roll at s = 0.001 for 4 s: nothing shows the peak, and the surface was seen
     to move, so sigma grows at MOVED_DRIFT per sqrt(s) since the creepage was last at half
     the model's s_opt (the second released sample still holds s = 0.3 among its last
-    three). A guard on a surface never seen to move does not age so."""
+    three); besides, the model's gap to the bound's aged lower edge grows (ageing). A guard
+    on a surface never seen to move does not age so."""
     lim = LimitEstimate(0.33, 0.005, 0.02, 0.001)
     moved = _guard_past_the_peak()
     _hold(moved, 0.32)
     quiet = LimitGuard(GATE)  # rolling below the peak all along
     stds: dict[str, list[float]] = {"moved": [], "quiet": []}
+    gaps = []  # the model's gap to the moved surface's aged edge
     for name, g in (("moved", moved), ("quiet", quiet)):
         for i in range(200):
             g.observe(measurement(5.0 + 0.02 * i, 0.001, 0.02), 1.0, False)
             stds[name].append(g.publish(lim).limit.adhesion_limit_std)
+            d = g.demonstrated
+            gaps.append(lim.adhesion_limit - d.value * (1.0 - 2.0 * ageing(d)))
     assert not moved.demonstrated.bracketed
     probed, early, late = 5.02, 5.04, 5.0 + 0.02 * 199  # [s]
     grown = MOVED_DRIFT**2 * ((late - probed) - (early - probed)) * lim.adhesion_limit**2
-    assert stds["moved"][-1] ** 2 - stds["moved"][2] ** 2 == pytest.approx(grown, rel=1e-6)
+    aged = EXTRAPOLATION_SPREAD**2 * (gaps[199] ** 2 - gaps[2] ** 2)
+    assert aged > 0.0
+    growth = stds["moved"][-1] ** 2 - stds["moved"][2] ** 2
+    assert growth == pytest.approx(grown + aged, rel=1e-6)
     assert grown >= 0.015**2 * (late - early) * lim.adhesion_limit**2  # sigma did grow
     assert stds["quiet"][-1] == pytest.approx(stds["quiet"][2], rel=1e-9)
 
@@ -416,6 +424,31 @@ def test_a_later_flag_does_not_settle_a_bound_an_earlier_one_forgot() -> None:
         g.observe(measurement(6.8 + 0.02 * i, 0.004, 0.09), 50.0, i == 0)
     lim = LimitEstimate(0.1, 0.004, 0.005, 0.001)  # a model re-opened on the rising branch
     assert g.publish(lim).limit.adhesion_limit_std >= FORGOTTEN_BOUND_SPREAD * (first - 0.1)
+
+
+def test_the_extrapolation_reaches_the_bound_as_it_may_have_aged() -> None:
+    """Up to s = 0.008 on a curve peaking at 0.3 at s = 0.01 (a bound of ~0.28, no
+    bracket), then rolling on at s = 0.002: the longer ago the rails showed the bound, the
+    further below it the model's limit of 0.35 may lie in sigma, EXTRAPOLATION_SPREAD of
+    its gap to the bound's aged lower edge (the bound less twice its ageing)."""
+    lim = LimitEstimate(0.35, 0.001, 0.01, 0.001)
+
+    def after(seconds: float) -> tuple[float, float]:
+        g = LimitGuard(GATE)
+        for i, s in enumerate(np.linspace(0.0005, 0.008, 100)):
+            g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
+        for i in range(int(seconds / 0.02)):
+            g.observe(measurement(2.0 + 0.02 * i, 0.002, _curve(0.002)), 1.0, False)
+        d = g.demonstrated
+        assert not d.bracketed and d.value > 0.25
+        edge = d.value * (1.0 - 2.0 * ageing(d))
+        return g.publish(lim).limit.adhesion_limit_std, edge
+
+    fresh, fresh_edge = after(0.2)
+    old, old_edge = after(25.0)
+    assert old_edge < fresh_edge - 0.02  # 25 s of BRACKET_DRIFT: ~9 % lower
+    gaps = (lim.adhesion_limit - old_edge) ** 2 - (lim.adhesion_limit - fresh_edge) ** 2
+    assert old**2 - fresh**2 == pytest.approx(EXTRAPOLATION_SPREAD**2 * gaps, rel=0.02)
 
 
 def test_limit_never_below_the_demonstrated_adhesion() -> None:

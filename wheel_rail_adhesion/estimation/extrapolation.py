@@ -19,7 +19,9 @@ from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
 
 EXTRAPOLATION_SPREAD = 0.5
 """Std of the limit per unit of its extrapolation above the adhesion actually measured
-[-]: with 0.5 the 2-sigma band always reaches down to the demonstrated adhesion."""
+[-]: with 0.5 the 2-sigma band always reaches down to the demonstrated adhesion it is
+given (trust gives the bound's lower edge as it may have aged:
+:func:`~wheel_rail_adhesion.estimation.trust.ageing`)."""
 UNLOCATED_SPREAD = 0.3
 """Relative std of the limit while the data do not locate the peak [-]
 (:attr:`~wheel_rail_adhesion.estimation.demonstrated.DemonstratedAdhesion.peak_unlocated`: the

@@ -5,8 +5,9 @@ honest only as long as the creep curve family fits the rig. Three checks keep th
 published limit consistent with what the measurements themselves show:
 
 - Extrapolation (:mod:`~wheel_rail_adhesion.estimation.extrapolation`): the part of the
-  limit above the adhesion the rails have demonstrated, and the share of the way to s_opt
-  the creepage has not yet travelled, are model extrapolation; sigma carries them. The
+  limit above the adhesion the rails have demonstrated (as it may have aged since they
+  showed it: :func:`ageing`), and the share of the way to the model's peak the creepage
+  has not yet travelled, are model extrapolation; sigma carries them. The
   creepage counts as reached where it surely was (|s| - 2 sigma_s, three in a row), not
   where its noise scattered it.
 - Demonstrated adhesion (:mod:`~wheel_rail_adhesion.estimation.demonstrated`): the rails
@@ -158,6 +159,30 @@ scale since the data last showed the curve [-]: that change is the effect model'
 alone (as a rise of the falling branch is the data's word alone: :data:`RECOVERY_SPREAD`)."""
 
 
+def ageing(demonstrated: DemonstratedAdhesion) -> float:
+    """Relative std [-] what the rails showed has gained since they last showed it: the
+    time (:data:`BRACKET_DRIFT`), the frictional work (:data:`WORK_SPREAD`), the rate the
+    surface has been seen to move at and the change of vehicle speed; 0 before any bound.
+
+    A bracketed peak carries it in its sigma; an unbracketed bound is a lower bound of the
+    peak only as the surface was, so the extrapolation spread reaches down to its aged
+    lower edge, the bound less twice this (:meth:`LimitGuard.publish`). Side by side on
+    the matrix, against reaching the bound itself: coverage failures 6 -> 4 (a model above
+    a heating surface's bound, the thermal sweep with a worn wheel T38, 56 -> 91 %; the
+    cleaning sweep with speed dependence A43, 82 -> 93 %), sharpness failures 18 -> 20
+    (T41 12.8 -> 17.6 %, A44 14.5 -> 15.5 % of the limit), error/sigma spread 36 -> 39
+    (clean sweeps at 0.47-0.5 going to 0.37-0.40)."""
+    d = demonstrated
+    if not d.value > 0.0:
+        return 0.0
+    return math.sqrt(
+        BRACKET_DRIFT**2 * d.age_at(d.stamp)
+        + (WORK_SPREAD * d.work_age()) ** 2
+        + d.drift() ** 2
+        + d.speed_spread() ** 2
+    )
+
+
 @dataclass(frozen=True, slots=True)
 class TrustedLimit:
     """The published limit, and whether the data contradicted the model."""
@@ -183,12 +208,9 @@ def trusted_limit(
         peak = shown * recovery * decline
         relative = math.sqrt(
             BRACKET_SPREAD**2
-            + BRACKET_DRIFT**2 * demonstrated.age_at(demonstrated.stamp)
-            + (WORK_SPREAD * demonstrated.work_age()) ** 2
+            + ageing(demonstrated) ** 2
             + (RECOVERY_SPREAD * (recovery - 1.0)) ** 2
             + (1.0 - decline) ** 2
-            + demonstrated.drift() ** 2
-            + demonstrated.speed_spread() ** 2
         )
         spread = math.hypot(DEMONSTRATION_SIGMAS * demonstrated.sigma, relative * peak)
         out = LimitEstimate(
@@ -353,7 +375,8 @@ class LimitGuard:
         limit is held at the fallen peak until the data locate the new one."""
         d = self.demonstrated
         base = lim.scaled(1.0 / friction_scale)
-        widened = widen_for_extrapolation(base, d.value, self.peak_creepage_seen, d.peak_unlocated)
+        edge = d.value * max(1.0 - 2.0 * ageing(d), 0.0)  # the bound, as it may have aged
+        widened = widen_for_extrapolation(base, edge, self.peak_creepage_seen, d.peak_unlocated)
         trusted = trusted_limit(widened, self.demonstrated, self.consistency)
         limit = trusted.limit if self._fallen is None else self._fallen.hold(trusted.limit, d.value)
         self._note_probe(lim.optimal_creepage)
