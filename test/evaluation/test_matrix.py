@@ -9,7 +9,10 @@ import numpy as np
 import pytest
 
 from wheel_rail_adhesion.evaluation.matrix import (
+    ALL_TESTS,
     DIRECTIONS,
+    LOW_SLIP_CONTROL,
+    LOW_SLIP_SHARE,
     NOISE_FACTORS,
     PARTS,
     RIGS,
@@ -41,15 +44,18 @@ def test_every_axis_is_covered_in_each_part(part: str) -> None:
     runs = build_matrix(part)
     assert 50 <= len(runs) <= 150  # a designed matrix, not the factorial
     assert {r.surface for r in runs} == set(SURFACES)
-    assert {r.test for r in runs} == set(TESTS)
+    assert {r.test for r in runs} == set(ALL_TESTS)
     assert {r.direction for r in runs} == set(DIRECTIONS)
     assert {r.slip_area_ratio for r in runs} == set(SLIP_AREA_RATIOS)
     assert {r.noise for r in runs} == set(NOISE_FACTORS)
     speeds = {r.speed_kmh for r in runs}
     assert min(speeds) >= 80.0 and max(speeds) <= 300.0 and len(speeds) == 4
     # surface x test x direction is a full factorial among the runs without effects
-    base = {(r.surface, r.test, r.direction) for r in runs if not r.effects}
+    base = {(r.surface, r.test, r.direction) for r in runs if not r.effects and r.test in TESTS}
     assert len(base) == len(SURFACES) * len(TESTS) * len(DIRECTIONS)
+    # and slip control well below the peak on every surface
+    low = [r for r in runs if r.test == LOW_SLIP_CONTROL]
+    assert {r.surface for r in low} == set(SURFACES) and not any(r.effects for r in low)
     # every effect alone, every pair of effect families
     singles = {r.effects[0] for r in runs if len(r.effects) == 1}
     assert {family(e) for e in singles} == {
@@ -132,6 +138,9 @@ def test_slip_control_stays_below_and_wsp_goes_past_the_peak() -> None:
         peak = max(abs(k[1]) for k in config.creepage.knots)
         if run.test == "slip_control":
             assert peak == pytest.approx(0.7 * min(s_opt))
+        elif run.test == LOW_SLIP_CONTROL:
+            assert peak == pytest.approx(LOW_SLIP_SHARE * min(s_opt))
+            assert run.excitation_fraction == pytest.approx(0.5 * LOW_SLIP_SHARE)
         else:
             assert peak == pytest.approx(2.5 * max(s_opt))
 

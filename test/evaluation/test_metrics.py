@@ -36,6 +36,14 @@ def test_excitation_starts_at_half_s_opt_and_stays() -> None:
     assert excitation(-s, np.full(5, 0.01)).tolist() == [False, False, True, True, True]
 
 
+def test_a_test_held_below_the_peak_is_scored_from_half_its_target() -> None:
+    """With an excitation fraction of 0.125 (the low slip control's: half of its 0.25
+    s_opt), a creepage held at 0.25 s_opt counts from when it passed 0.125 s_opt."""
+    s = np.array([0.0, 0.001, 0.002, 0.0025, 0.0025])
+    assert excitation(s, np.full(5, 0.01)).tolist() == [False] * 5
+    assert excitation(s, np.full(5, 0.01), 0.125).tolist() == [False, False, True, True, True]
+
+
 def test_a_perfect_estimator_scores_zero_error_and_full_coverage() -> None:
     est = np.full_like(T, 0.4)
     m = score_run(T, est, 0.01 * est, truth())

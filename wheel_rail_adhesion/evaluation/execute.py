@@ -29,7 +29,12 @@ import numpy as np
 
 from wheel_rail_adhesion.estimation.samples import CHANNELS, VEHICLE_SPEED, Sample
 from wheel_rail_adhesion.evaluation.matrix import MatrixScenario
-from wheel_rail_adhesion.evaluation.metrics import RunMetrics, score_run, verdict
+from wheel_rail_adhesion.evaluation.metrics import (
+    EXCITATION_FRACTION,
+    RunMetrics,
+    score_run,
+    verdict,
+)
 
 TRUTH_KEYS = ("t", "s", "mu", "mu_max", "s_opt")
 """Truth columns the scores need."""
@@ -119,7 +124,7 @@ def run_scenario(
     estimated_at = time.perf_counter()
     clock = float(truth["t"][0])
     changes = () if scenario.change_time is None else (clock + scenario.change_time,)
-    metrics = score_estimates(estimates, truth, changes)
+    metrics = score_estimates(estimates, truth, changes, scenario.excitation_fraction)
     judged = verdict(metrics, clean=scenario.clean)
     return {
         "name": scenario.name,
@@ -146,7 +151,10 @@ def run_scenario(
 
 
 def score_estimates(
-    estimates: list[Any], truth: dict[str, np.ndarray], change_stamps: tuple[float, ...]
+    estimates: list[Any],
+    truth: dict[str, np.ndarray],
+    change_stamps: tuple[float, ...],
+    excitation_fraction: float = EXCITATION_FRACTION,
 ) -> RunMetrics:
     """:func:`score_run` of published estimates (AdhesionEstimate records)."""
     return score_run(
@@ -156,6 +164,7 @@ def score_estimates(
         truth,
         change_stamps=change_stamps,
         surface_changes_flagged=sum(bool(e.surface_change) for e in estimates),
+        excitation_fraction=excitation_fraction,
     )
 
 

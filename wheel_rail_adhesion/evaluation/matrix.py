@@ -36,6 +36,7 @@ from itertools import combinations, product
 
 from wheel_rail_adhesion.config.rig_sheet import RigParameters
 from wheel_rail_adhesion.errors import UsageError
+from wheel_rail_adhesion.evaluation.metrics import EXCITATION_FRACTION
 from wheel_rail_adhesion.sim.profiles import CreepageProfile, SpeedProfile, SupplySchedule
 from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG, KMH, sweep_profile
 from wheel_rail_adhesion.sim.sensors import SensorSuite
@@ -53,6 +54,14 @@ from wheel_rail_adhesion.sim.true_effects import (
 PARTS = ("tune", "accept")
 SURFACES = ("dry", "wet", "dry_to_wet", "wet_to_dry")
 TESTS = ("sweep", "slip_control", "wsp_cycling")
+"""The tests the design rotates through (with surface and direction)."""
+LOW_SLIP_CONTROL = "slip_control_low"
+"""Slip control well below the peak, at :data:`LOW_SLIP_SHARE` of s_opt: where service
+braking and a WSP controller mostly hold the wheel, and where the creepage shows the least
+of the peak (a run per surface and part, appended to the design)."""
+ALL_TESTS = (*TESTS, LOW_SLIP_CONTROL)
+LOW_SLIP_SHARE = 0.25
+"""Share of the smaller true s_opt the low slip control holds [-]."""
 DIRECTIONS = ("braking", "traction")
 SLIP_AREA_RATIOS = (1.0, 0.4)
 NOISE_FACTORS = (1.0, 3.0)
@@ -104,7 +113,7 @@ EFFECT_VARIANTS = (
     "speed_dependence",
 )
 """Every effect of a matrix scenario by name."""
-DURATIONS = {"sweep": 30.0, "slip_control": 20.0, "wsp_cycling": 24.0}
+DURATIONS = {"sweep": 30.0, "slip_control": 20.0, "wsp_cycling": 24.0, LOW_SLIP_CONTROL: 20.0}
 """Length of each test [s]."""
 CHANGE_FRACTION = 0.4
 """The supply changes (dry<->wet) at this fraction of the test."""
@@ -131,7 +140,7 @@ class MatrixScenario:
         checks = (
             (self.part, PARTS),
             (self.surface, SURFACES),
-            (self.test, TESTS),
+            (self.test, ALL_TESTS),
             (self.direction, DIRECTIONS),
             (self.rig, tuple(RIGS)),
         )
@@ -141,6 +150,14 @@ class MatrixScenario:
         unknown = [e for e in self.effects if e not in EFFECT_VARIANTS]
         if unknown:
             raise UsageError(f"scenario {self.name}: unknown effect(s) {unknown}")
+
+    @property
+    def excitation_fraction(self) -> float:
+        """Share of the true s_opt the true |s| must pass for the run's scores to count
+        [-]: half (the peak approached), or for the low slip control half its target."""
+        if self.test == LOW_SLIP_CONTROL:
+            return EXCITATION_FRACTION * LOW_SLIP_SHARE
+        return EXCITATION_FRACTION
 
     @property
     def clean(self) -> bool:
@@ -219,6 +236,8 @@ class MatrixScenario:
             s_opt = [float(contact.limit(v, h, 0.0)[1]) for h in sorted(layers)]
             if self.test == "slip_control":
                 profile = _slip_control(min(s_opt))
+            elif self.test == LOW_SLIP_CONTROL:
+                profile = _slip_control(min(s_opt), LOW_SLIP_SHARE)
             else:
                 profile = _wsp_cycles(min(s_opt), max(s_opt), self.duration)
         knots = tuple((t, sign * s) for t, s in profile.knots)
@@ -240,9 +259,10 @@ def _noisy(sensors: SensorSuite, factor: float) -> SensorSuite:
     )
 
 
-def _slip_control(s_opt: float) -> CreepageProfile:
-    """Braking at 0.7 s_opt: engaged at 1.5 s, target reached at 3 s."""
-    return CreepageProfile(((1.5, 0.0), (3.0, 0.7 * s_opt)), start=1.5, stop=1e9)
+def _slip_control(s_opt: float, share: float = 0.7) -> CreepageProfile:
+    """Braking at ``share`` of s_opt (0.7 by default): engaged at 1.5 s, target reached at
+    3 s."""
+    return CreepageProfile(((1.5, 0.0), (3.0, share * s_opt)), start=1.5, stop=1e9)
 
 
 def _wsp_cycles(s_low: float, s_high: float, duration: float) -> CreepageProfile:
@@ -328,6 +348,16 @@ def _design(part: str) -> Iterator[dict[str, object]]:
             "test": "sweep",
             "direction": "braking",
             "speed_kmh": speed,
+            "slip_area_ratio": SLIP_AREA_RATIOS[(k + shift) % 2],
+            "noise": 1.0,
+            "effects": (),
+        }
+    for k, surface in enumerate(SURFACES):
+        yield {
+            "surface": surface,
+            "test": LOW_SLIP_CONTROL,
+            "direction": DIRECTIONS[(k + shift) % 2],
+            "speed_kmh": speeds[(k + 1 + shift) % 4],
             "slip_area_ratio": SLIP_AREA_RATIOS[(k + shift) % 2],
             "noise": 1.0,
             "effects": (),

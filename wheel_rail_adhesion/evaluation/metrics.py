@@ -2,8 +2,9 @@
 
 Every figure is taken after the peak was first approached - from the first estimate at
 which the true |s| exceeded half the true s_opt on (the excitation split of
-:func:`~wheel_rail_adhesion.bag.truth.score_limits`) - over the estimates published from
-then on, at the true values interpolated to the estimates' stamps:
+:func:`~wheel_rail_adhesion.bag.truth.score_limits`; for a test held below that, once the
+creepage is half-way to its target) - over the estimates published from then on, at the
+true values interpolated to the estimates' stamps:
 
 - ``median_error``: median |mu_max_est - mu_max| / mu_max [-];
 - ``coverage``: share of estimates with the true limit inside +-2 sigma [-];
@@ -71,9 +72,12 @@ class RunMetrics:
         return asdict(self)
 
 
-def excitation(true_creepage: Array, true_optimal_creepage: Array) -> NDArray[np.bool_]:
-    """True from the first element at which |s| > 0.5 s_opt on (truth at the estimates)."""
-    first = np.abs(true_creepage) > EXCITATION_FRACTION * np.abs(true_optimal_creepage)
+def excitation(
+    true_creepage: Array, true_optimal_creepage: Array, fraction: float = EXCITATION_FRACTION
+) -> NDArray[np.bool_]:
+    """True from the first element at which |s| > ``fraction`` s_opt on (truth at the
+    estimates; 0.5 by default)."""
+    first = np.abs(true_creepage) > fraction * np.abs(true_optimal_creepage)
     return np.maximum.accumulate(first) if first.size else first
 
 
@@ -85,10 +89,13 @@ def score_run(
     *,
     change_stamps: tuple[float, ...] = (),
     surface_changes_flagged: int = 0,
+    excitation_fraction: float = EXCITATION_FRACTION,
 ) -> RunMetrics:
     """Score published limits ``limit`` +- ``limit_std`` [-] at ``stamps`` [s] against
     ``truth`` (columns t, s, mu, mu_max, s_opt on the same clock); ``change_stamps`` are the
-    true surface changes [s]."""
+    true surface changes [s]; ``excitation_fraction``: the share of the true s_opt the true
+    |s| must pass for the scores to count (a test held below half of s_opt is scored once
+    its creepage is half-way to its target)."""
     t = np.asarray(stamps, dtype=float)
     est = np.asarray(limit, dtype=float)
     std = np.asarray(limit_std, dtype=float)
@@ -99,7 +106,7 @@ def score_run(
         return np.interp(t, truth["t"], truth[column])
 
     true_limit = np.abs(at("mu_max"))
-    excited = excitation(at("s"), at("s_opt"))
+    excited = excitation(at("s"), at("s_opt"), excitation_fraction)
     error = est - true_limit
     relative = np.abs(error) / true_limit
     follow = follow_time(t, relative, change_stamps)
