@@ -376,18 +376,25 @@ def test_a_change_flagged_before_any_bracket_forgets_at_once() -> None:
     assert g.demonstrated.value == 0.0
 
 
-def test_a_change_flagged_on_the_rising_branch_keeps_the_forgotten_bound_in_sigma() -> None:
-    """Past a peak of 0.3 and released to s = 0.002, a change is flagged: forgotten, but the
-    rising branch tells the friction little, so until the creepage is back up at the old
-    bound's, the published sigma reaches the bound (FORGOTTEN_BOUND_SPREAD of the gap).
-    A change flagged where the bound was shown (a slip controller's creepage) forgets it
-    all."""
+def _released_and_flagged() -> tuple[LimitGuard, float]:
+    """:func:`_bracketed_and_held`, released down the curve to s = 0.002 by t = 6 s and a
+    change flagged there: the guard, and the bound it had before the flag [-]."""
     g = _bracketed_and_held()
     for i, s in enumerate(np.geomspace(0.3, 0.002, 50)):  # the release
         g.observe(measurement(5.0 + 0.02 * i, float(s), _curve(float(s))), 1.0, False)
     bound = g.demonstrated.value
     for i in range(DEMONSTRATION_RUN):
         g.observe(measurement(6.0 + 0.02 * i, 0.002, _curve(0.002)), 50.0, i == 0)
+    return g, bound
+
+
+def test_a_change_flagged_on_the_rising_branch_keeps_the_forgotten_bound_in_sigma() -> None:
+    """Past a peak of 0.3 and released to s = 0.002, a change is flagged: forgotten, but the
+    rising branch tells the friction little, so until the creepage is back up at the old
+    bound's, the published sigma reaches the bound (FORGOTTEN_BOUND_SPREAD of the gap).
+    A change flagged where the bound was shown (a slip controller's creepage) forgets it
+    all."""
+    g, bound = _released_and_flagged()
     assert g.demonstrated.value < 0.5 * bound  # forgotten
     lim = LimitEstimate(0.12, 0.004, 0.003, 0.001)  # a model re-opened on the rising branch
     held = g.publish(lim).limit
@@ -411,12 +418,7 @@ def test_a_later_flag_does_not_settle_a_bound_an_earlier_one_forgot() -> None:
     there forgets that bound too. The data have still not been back at the first bound's
     creepage, so sigma still reaches it (a lower bound forgotten later does not replace
     it)."""
-    g = _bracketed_and_held()
-    for i, s in enumerate(np.geomspace(0.3, 0.002, 50)):  # the release
-        g.observe(measurement(5.0 + 0.02 * i, float(s), _curve(float(s))), 1.0, False)
-    first = g.demonstrated.value
-    for i in range(DEMONSTRATION_RUN):
-        g.observe(measurement(6.0 + 0.02 * i, 0.002, _curve(0.002)), 50.0, i == 0)
+    g, first = _released_and_flagged()
     for i in range(20):  # a lower bound shown on the new surface
         g.observe(measurement(6.2 + 0.02 * i, 0.004, 0.12), 1.0, False)
     assert 0.1 < g.demonstrated.value < 0.5 * first
