@@ -40,9 +40,9 @@ no run's coverage across the 90 % bound (the lowest on the tune part: T15 98.0 -
 T25 93.6 -> 92.1 %)."""
 UNCONFIRMED_REACH = 0.2
 """Share of the way to the model's peak counted as not travelled [-] while the data end at
-it (the largest creepage seen within :data:`REVISIT_BAND` of the plateau, or s_opt) and no fall has
-bracketed it: a curve that saturates at the data's end fits a slip controller's readings
-as well as one still rising, so the peak's place there is the model's word alone. Chosen
+it (the largest creepage seen within :data:`REVISIT_BAND` of the plateau, or s_opt) and no
+fall has bracketed it: a curve that saturates at the data's end fits a slip controller's
+readings as well as one still rising, so the peak's place there is the model's word alone. Chosen
 on the matrix's tune part: the noisy dry-to-wet slip control T15, whose model put s_opt at
 the controlled creepage (sigma 0.5 % on a 2.7 % error), 79 -> 98 % coverage, and the
 wet-to-dry slip control T21's median sigma 5.00 -> 5.05 % of the limit (over the 5 %
