@@ -164,8 +164,9 @@ def ageing(demonstrated: DemonstratedAdhesion) -> float:
     time (:data:`BRACKET_DRIFT`), the frictional work (:data:`WORK_SPREAD`), the rate the
     surface has been seen to move at and the change of vehicle speed; 0 before any bound.
 
-    A bracketed peak carries it in its sigma; an unbracketed bound is a lower bound of the
-    peak only as the surface was, so the extrapolation spread reaches down to its aged
+    A bracketed peak carries it in its sigma, and so does a bound published in place of a
+    model limit below it (:func:`trusted_limit`); an unbracketed bound is a lower bound of
+    the peak only as the surface was, so the extrapolation spread reaches down to its aged
     lower edge, the bound less twice this (:meth:`LimitGuard.publish`). Side by side on
     the matrix, against reaching the bound itself: coverage failures 6 -> 4 (a model above
     a heating surface's bound, the thermal sweep with a worn wheel T38, 56 -> 91 %; the
@@ -225,7 +226,7 @@ def trusted_limit(
     if gap > 0.0:
         value = bound
         spread = REFUTED_SPREAD * gap if refuted else 0.0
-        aged = bound * math.hypot(demonstrated.drift(), demonstrated.speed_spread())
+        aged = bound * ageing(demonstrated)
         std = math.sqrt(
             std**2 + spread**2 + aged**2 + (DEMONSTRATION_SIGMAS * demonstrated.sigma) ** 2
         )
