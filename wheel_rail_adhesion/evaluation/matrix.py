@@ -7,19 +7,21 @@ axes:
 - speed 80-300 km/h; surface dry, wet, dry->wet, wet->dry (supply change at 40 % of the
   test); braking (s > 0) and traction (s < 0, the motor drives the wheel);
 - k_S/k_A of the true surfaces 1 or 0.4 (k_A of Polach's published sets, k_S = ratio * k_A;
-  the estimator's default assumes 1);
+  the estimator's default estimates both);
 - the rig's effects alone and in pairs: thermal, cleaning, creepage offset (true rolling
   radius +-3 mm from the sheet), a late channel (wheel speed 15/50 ms, brake torque 40/100
   ms, vehicle speed 100 ms), speed dependence (wet friction falling with speed, on a speed
   ramp);
 - the test: creepage sweep to 0.3, slip control below the peak (0.7 s_opt), wheel-slide
-  protection (WSP) cycling past the peak (0.3 -> 2.5 s_opt, 2.5 s cycles);
+  protection (WSP) cycling past the peak (0.3 -> 2.5 s_opt, 2.5 s cycles), and slip
+  control well below it (0.25 s_opt, :data:`LOW_SLIP_CONTROL`);
 - sensor noise x1 and x3 (every channel's noise std; quantisation unchanged).
 
 Not the full factorial (~10^5 runs): per part a factorial of surface x test x direction
 with k_S/k_A, noise and speed rotated through it (each level of each axis appears against
-each other axis), every effect alone, every pair of the five effect families, and dry and
-wet sweeps at every speed of the part: 55 runs per part.
+each other axis), every effect alone, every pair of the five effect families, dry and
+wet sweeps at every speed of the part, and the low slip control on every surface: 59 runs
+per part.
 
 The ``tune`` part runs on the bundled rig sheet at 80/140/200/260 km/h with seeds from
 1000; the ``accept`` part on three other sheets (wheel radius, load and semi-axes varied)
