@@ -58,9 +58,8 @@ CSV_COLUMNS = (
 s_opt [-], the most probable friction law, s_opt's std [-], the law's probability [-], the
 status (ok, not_excited, low_confidence, model_mismatch), whether this estimate's
 measurement revealed a new surface (True/False), the radius calibration's creepage offset
-[-] (:class:`~wheel_rail_adhesion.estimation.outputs.AdhesionEstimate`). The first nine
-columns are as they always were; later ones are appended, so readers by position keep
-working."""
+[-] (:class:`~wheel_rail_adhesion.estimation.outputs.AdhesionEstimate`). A column is only
+ever added at the end, so that a reader by position finds the others where it expects."""
 _csv_row = operator.attrgetter("stamp", *CSV_COLUMNS[1:])
 """The CSV row of an estimate (column ``t`` is its stamp [s])."""
 CSV_NAME = "estimates.csv"
