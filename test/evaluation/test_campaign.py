@@ -62,6 +62,9 @@ def test_the_four_files(outputs: tuple[list[dict[str, object]], Path]) -> None:
     passed = sum(bool(r["passed"]) for r in rows)
     assert f"| all (2) | {passed}/2 |" in summary
     assert f"Failing runs: {2 - passed} of 2." in summary
+    worst = max(rows, key=lambda r: float(r["overclaimed"]))  # type: ignore[arg-type]
+    line = next(x for x in summary.splitlines() if x.startswith("Over-claimed"))
+    assert f"`{worst['name']}`, {100 * float(worst['overclaimed']):.1f} %" in line  # type: ignore[arg-type]
     assert (out / "matrix.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

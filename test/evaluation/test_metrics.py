@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from wheel_rail_adhesion.evaluation.metrics import (
+    GAUSSIAN_OVERCLAIM,
     RunMetrics,
     excitation,
     follow_time,
@@ -51,6 +52,7 @@ def test_a_perfect_estimator_scores_zero_error_and_full_coverage() -> None:
     assert m.median_error == 0.0
     assert m.coverage == 1.0
     assert m.refuted == 0.0
+    assert m.overclaimed == 0.0
     assert m.sharpness == pytest.approx(0.01)
     assert m.z_spread == 0.0
     assert math.isnan(m.follow_time)
@@ -78,6 +80,38 @@ def test_an_overconfident_estimator_fails_coverage() -> None:
     assert m.z_mean == pytest.approx(0.012 / 0.001)
     v = verdict(m, clean=True)
     assert not v.trust and v.failures[0] == "coverage" and "error" not in v.failures
+
+
+def test_a_lower_edge_above_the_truth_is_overclaimed_and_one_below_is_not() -> None:
+    """Over-claimed counts the unsafe side of a coverage miss only: 5 % high with a 1 %
+    sigma from 6 s on (limit - 2 sigma above the truth) over-claims; 5 % low with the same
+    sigma misses the coverage as much but asks for less than the rails have."""
+    high = np.where(T < 6.0, 0.4, 0.42)
+    m = score_run(T, high, 0.004 * np.ones_like(T), truth())
+    share = ((T >= 6.0).sum()) / (T > 2.0).sum()
+    assert m.overclaimed == pytest.approx(share, abs=0.002)
+    assert m.coverage == pytest.approx(1.0 - share, abs=0.002)
+    low = np.where(T < 6.0, 0.4, 0.38)
+    m = score_run(T, low, 0.004 * np.ones_like(T), truth())
+    assert m.overclaimed == 0.0
+    assert m.coverage == pytest.approx(1.0 - share, abs=0.002)
+
+
+def test_a_calibrated_gaussian_sigma_overclaims_by_one_tail() -> None:
+    """The reference the over-claimed share is read against: one tail beyond 2 sigma."""
+    rng = np.random.default_rng(2)
+    t = np.linspace(0.0, 10.0, 200001)
+    limit = np.full_like(t, 0.4)
+    tr = {
+        "t": t,
+        "s": np.full_like(t, 0.02),
+        "mu": np.full_like(t, 0.3),
+        "mu_max": limit,
+        "s_opt": np.full_like(t, 0.01),
+    }
+    std = np.full_like(t, 0.008)
+    m = score_run(t, limit + std * rng.standard_normal(t.size), std, tr)
+    assert m.overclaimed == pytest.approx(GAUSSIAN_OVERCLAIM, abs=0.002)
 
 
 def test_a_limit_below_the_transmitted_adhesion_is_refuted() -> None:
@@ -127,10 +161,10 @@ def test_nothing_excited_fails_every_criterion() -> None:
 
 
 def test_sharpness_thresholds_depend_on_clean() -> None:
-    m = RunMetrics(100, 100, 0.01, 0.95, 0.0, math.nan, 0.10, 1.0, 0.0, 0)
+    m = RunMetrics(100, 100, 0.01, 0.95, 0.0, math.nan, 0.10, 1.0, 0.0, 0, 0.0)
     assert verdict(m, clean=False).passed
     assert verdict(m, clean=True).failures == ("sharpness",)
-    wide = RunMetrics(100, 100, 0.01, 0.95, 0.0, math.nan, 0.16, 1.0, 0.0, 0)
+    wide = RunMetrics(100, 100, 0.01, 0.95, 0.0, math.nan, 0.16, 1.0, 0.0, 0, 0.0)
     assert verdict(wide, clean=False).failures == ("sharpness",)
 
 

@@ -18,7 +18,11 @@ true values interpolated to the estimates' stamps:
   useless);
 - ``z_spread``: standard deviation of the normalised errors (mu_max_est - mu_max)/sigma
   [-]; 1 for a calibrated Gaussian sigma, below 1 when sigma is wider than the errors;
-- ``z_mean``: their mean (bias in sigmas).
+- ``z_mean``: their mean (bias in sigmas);
+- ``overclaimed``: share with mu_max_est - 2 sigma above the true limit [-]: a wheel-slide
+  protection that braked at the lower edge of the band would ask more adhesion than the
+  rails have (the unsafe side of a coverage miss; the rest of the miss, the truth above
+  mu_max_est + 2 sigma, gives adhesion away).
 
 The published limit is the magnitude of the peak (positive in braking and in traction),
 compared with the truth's peak magnitude.
@@ -51,6 +55,10 @@ REFUTED_MAX = 0.01
 SHARPNESS_CLEAN_MAX = 0.05
 SHARPNESS_MAX = 0.15
 Z_SPREAD_RANGE = (0.5, 1.5)
+GAUSSIAN_OVERCLAIM = 0.0228
+"""Share of estimates a calibrated Gaussian sigma over-claims by (one tail beyond 2 sigma)
+[-]: the reference the matrix's over-claimed share is reported against (not an acceptance
+criterion of the issues)."""
 
 
 @dataclass(frozen=True)
@@ -67,6 +75,7 @@ class RunMetrics:
     z_spread: float
     z_mean: float
     surface_changes_flagged: int
+    overclaimed: float
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -113,7 +122,9 @@ def score_run(
     n = int(excited.sum())
     if n == 0:
         nan = float("nan")
-        return RunMetrics(t.size, 0, nan, nan, nan, follow, nan, nan, nan, surface_changes_flagged)
+        return RunMetrics(
+            t.size, 0, nan, nan, nan, follow, nan, nan, nan, surface_changes_flagged, nan
+        )
     e, s, lim = error[excited], std[excited], est[excited]
     with np.errstate(divide="ignore", invalid="ignore"):
         z = e / s
@@ -130,6 +141,7 @@ def score_run(
         z_spread=float(np.std(z[finite])) if finite.any() else float("nan"),
         z_mean=float(np.mean(z[finite])) if finite.any() else float("nan"),
         surface_changes_flagged=surface_changes_flagged,
+        overclaimed=float(np.mean(lim - 2.0 * s > true_limit[excited])),
     )
 
 

@@ -16,6 +16,7 @@ from typing import Any
 
 from wheel_rail_adhesion.evaluation.metrics import (
     COVERAGE_MIN,
+    GAUSSIAN_OVERCLAIM,
     MEDIAN_ERROR_MAX,
     REFUTED_MAX,
     SHARPNESS_CLEAN_MAX,
@@ -82,6 +83,7 @@ COLUMNS = (
     "clean",
     "error",
     "±2σ",
+    "over-claimed",
     "refuted",
     "σ/limit",
     "z spread",
@@ -112,6 +114,7 @@ def table_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -> 
                     "yes" if r["clean"] else "",
                     _pct(r["median_error"]),
                     _pct(r["coverage"], 0),
+                    _pct(r["overclaimed"]),
                     _pct(r["refuted"]),
                     _pct(r["sharpness"]),
                     _num(r["z_spread"]),
@@ -133,9 +136,11 @@ def _acceptance_text() -> str:
         f"refuted limits (limit + 2σ below the adhesion transmitted) ≤ {REFUTED_MAX:.0%}; "
         f"sharpness - median σ ≤ {SHARPNESS_CLEAN_MAX:.0%} of the limit on clean runs (no "
         f"effect, noise ×1) and ≤ {SHARPNESS_MAX:.0%} on every run, spread of error/σ in "
-        f"[{low}, {high}] on clean runs. Follow: time after a surface change until the "
-        "limit stays within 5 % of the new truth; changes flagged: surface changes the "
-        "estimator reported."
+        f"[{low}, {high}] on clean runs. Over-claimed (reported, not judged): share of "
+        "estimates whose lower edge, limit - 2σ, lies above the true limit (a WSP braking "
+        f"there asks more than the rails have; a calibrated sigma: {GAUSSIAN_OVERCLAIM:.1%}). "
+        "Follow: time after a surface change until the limit stays within 5 % of the new "
+        "truth; changes flagged: surface changes the estimator reported."
     )
 
 
@@ -150,6 +155,21 @@ def _median(values: list[float]) -> float:
         return float("nan")
     mid = len(finite) // 2
     return finite[mid] if len(finite) % 2 else 0.5 * (finite[mid - 1] + finite[mid])
+
+
+def _overclaim_line(rows: Sequence[Row]) -> str:
+    """The unsafe side of the coverage: runs whose lower edge (limit - 2σ) lies above the
+    true limit more often than a calibrated sigma's, and the worst run."""
+    scored = [r for r in rows if math.isfinite(r["overclaimed"])]
+    if not scored:
+        return "Over-claimed: no run scored."
+    over = [r for r in scored if r["overclaimed"] > GAUSSIAN_OVERCLAIM]
+    worst = max(scored, key=lambda r: r["overclaimed"])
+    return (
+        f"Over-claimed (limit - 2σ above the true limit) more often than a calibrated "
+        f"sigma's {GAUSSIAN_OVERCLAIM:.1%}: {len(over)} of {len(scored)} runs; the worst "
+        f"`{worst['name']}`, {_pct(worst['overclaimed'])} of its estimates."
+    )
 
 
 def summary_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -> str:
@@ -187,6 +207,7 @@ def summary_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -
         )
     failing = [r for r in rows if not r["passed"]]
     lines += ["", f"Failing runs: {len(failing)} of {len(rows)}."]
+    lines.append(_overclaim_line(rows))
     reasons: dict[str, int] = {}
     for r in failing:
         for reason in str(r["failures"]).split():
