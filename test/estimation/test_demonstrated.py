@@ -1,6 +1,6 @@
 """The demonstrated adhesion: a lower bound of the peak that one glitch cannot raise, held
-along the falling branch, aged with the vehicle speed, restarted beyond a band of speed and
-where the rails no longer transmit it."""
+along the falling branch, aged with the vehicle speed and the heating of the contact,
+restarted beyond a band of speed and where the rails no longer transmit it."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import math
 import pytest
 
 from wheel_rail_adhesion.estimation.demonstrated import (
+    HEAT_TIME_CONSTANT,
     SPEED_BAND,
     SPEED_SENSITIVITY,
     DemonstratedAdhesion,
@@ -16,6 +17,7 @@ from wheel_rail_adhesion.estimation.demonstrated import (
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 
 SIGMA_MU = 1e-3
+LOAD = 63765.0  # Q per contact [N] (the bundled rig's)
 
 
 def measurement(t: float, s: float, mu: float, speed: float = 33.3) -> AdhesionMeasurement:
@@ -23,7 +25,7 @@ def measurement(t: float, s: float, mu: float, speed: float = 33.3) -> AdhesionM
 
 
 def test_demonstrated_adhesion_is_a_lower_bound_one_glitch_cannot_raise() -> None:
-    d = DemonstratedAdhesion()
+    d = DemonstratedAdhesion(LOAD)
     for i, mu in enumerate([0.30, 0.31, 0.32, 0.50, 0.32, 0.31]):  # 0.50: one glitch
         d.add(measurement(0.02 * i, 0.01, mu))
     assert d.value == pytest.approx(0.32 - 2 * SIGMA_MU)  # min of 3 in a row, less 2 sigma
@@ -31,7 +33,7 @@ def test_demonstrated_adhesion_is_a_lower_bound_one_glitch_cannot_raise() -> Non
 
 
 def test_demonstrated_adhesion_restarts_at_another_speed_and_when_not_transmitted() -> None:
-    d = DemonstratedAdhesion()
+    d = DemonstratedAdhesion(LOAD)
     for i in range(5):
         d.add(measurement(0.02 * i, 0.02, 0.40))
     held = d.value
@@ -48,3 +50,33 @@ def test_demonstrated_adhesion_restarts_at_another_speed_and_when_not_transmitte
     assert d.speed_spread() == pytest.approx(SPEED_SENSITIVITY * math.log(1.1))
     d.add(measurement(1.02, 0.02, 0.30, speed=33.3 * (1.0 + SPEED_BAND) * 1.01))  # beyond
     assert d.value == 0.0  # the band: starts again
+
+
+def _held(d: DemonstratedAdhesion, s: float, mu: float, t0: float, duration: float) -> None:
+    """``d`` fed mu at creepage s every 5 ms for ``duration`` s from ``t0``."""
+    for i in range(round(duration / 0.005)):
+        d.add(measurement(t0 + 0.005 * i, s, mu))
+
+
+def test_the_heat_state_lags_the_frictional_power_and_cools_once_the_wheel_rolls() -> None:
+    """Sliding at s = 0.2 with mu = 0.25 at 33.3 m/s puts P = mu Q s V = 106 kW into the
+    contact: the heat state reaches 1 - 1/e of it one time constant later, and once the
+    wheel rolls (s = 1e-5) it falls by 1/e per time constant."""
+    d = DemonstratedAdhesion(LOAD)
+    power = 0.25 * LOAD * 0.2 * 33.3
+    _held(d, 0.2, 0.25, 0.0, HEAT_TIME_CONSTANT + 0.005)
+    assert d.heat == pytest.approx((1.0 - math.exp(-1.0)) * power, rel=0.01)
+    hot = d.heat
+    _held(d, 1e-5, 0.001, HEAT_TIME_CONSTANT + 0.005, HEAT_TIME_CONSTANT + 0.005)
+    assert d.heat == pytest.approx(math.exp(-1.0) * hot, rel=0.01)
+
+
+def test_a_heavier_contact_heats_more_for_the_same_readings() -> None:
+    """The same readings on a contact with twice the normal load: twice the frictional
+    power, twice the rise of the heat state (the heating goes with the power, not with the
+    work per unit load)."""
+    light, heavy = DemonstratedAdhesion(LOAD), DemonstratedAdhesion(2.0 * LOAD)
+    for d in (light, heavy):
+        _held(d, 0.2, 0.25, 0.0, 3.0 * HEAT_TIME_CONSTANT + 0.005)
+    assert heavy.heat == pytest.approx(2.0 * light.heat)
+    assert light.heat == pytest.approx((1.0 - math.exp(-3.0)) * 0.25 * LOAD * 0.2 * 33.3, rel=0.01)

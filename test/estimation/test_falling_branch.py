@@ -13,7 +13,7 @@ def test_a_reading_is_a_reference_only_once_it_is_old_enough() -> None:
     assert branch.reference(0.2, 1.0 + 0.5 * FALLING_AGE) is None
     ref = branch.reference(0.2, 1.0 + FALLING_AGE)
     assert ref is not None
-    assert (ref.lower, ref.decline, ref.age, ref.work_age) == (0.25, 1.0, 2.0, 7.5)
+    assert (ref.lower, ref.decline, ref.age, ref.heat_rise) == (0.25, 1.0, 2.0, 7.5)
 
 
 def test_the_reference_is_the_highest_at_a_creepage_no_smaller() -> None:

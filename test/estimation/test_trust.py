@@ -30,9 +30,9 @@ from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
     EFFECT_LIFT_SPREAD,
+    HEAT_SPREAD,
     MOVED_DRIFT,
     RECOVERY_SPREAD,
-    WORK_SPREAD,
     LimitGuard,
     ageing,
     trusted_limit,
@@ -40,6 +40,7 @@ from wheel_rail_adhesion.estimation.trust import (
 
 GATE = float(chi2.ppf(0.999, df=1))
 SIGMA_MU = 1e-3
+LOAD = 63765.0  # Q per contact [N] (the bundled rig's)
 
 
 def measurement(t: float, s: float, mu: float, speed: float = 33.3) -> AdhesionMeasurement:
@@ -60,12 +61,12 @@ def _sweep(
 
 
 def test_a_peak_is_bracketed_only_when_the_creepage_came_up_through_it() -> None:
-    through = DemonstratedAdhesion()
+    through = DemonstratedAdhesion(LOAD)
     _sweep(through, np.linspace(0.001, 0.3, 200))  # up the rising branch, past the peak
     assert through.bracketed
     assert through.value == pytest.approx(0.3, abs=0.01)
     # a surface that changed while the wheel slid at s = 0.17: only its falling branch
-    falling = DemonstratedAdhesion()
+    falling = DemonstratedAdhesion(LOAD)
     _sweep(falling, np.linspace(0.17, 0.3, 60))
     assert not falling.bracketed  # its highest point (s = 0.17) is no peak
     assert falling.value < 0.26
@@ -79,7 +80,7 @@ def test_a_falling_branch_that_rises_again_lifts_the_bracketed_peak() -> None:
     lim = LimitEstimate(0.28, 0.01, 0.01, 0.001)
     consistency = InnovationConsistency(GATE)
     for rise, lifted in ((1.25, True), (1.0 + 0.5 * RECOVERY_MIN, False)):
-        d = DemonstratedAdhesion()
+        d = DemonstratedAdhesion(LOAD)
         _sweep(d, np.linspace(0.001, 0.3, 200))
         before = trusted_limit(lim, d, consistency).limit
         assert d.bracketed and d.recovery == 1.0
@@ -91,7 +92,8 @@ def test_a_falling_branch_that_rises_again_lifts_the_bracketed_peak() -> None:
             assert after.adhesion_limit == pytest.approx(rise * before.adhesion_limit, rel=0.05)
             spread = RECOVERY_SPREAD * (d.recovery - 1.0) * after.adhesion_limit
             assert after.adhesion_limit_std >= spread
-            assert after.adhesion_limit_std**2 - spread**2 < before.adhesion_limit_std**2 * 1.5
+            rest = (after.adhesion_limit_std**2 - spread**2) / after.adhesion_limit**2
+            assert rest < 1.5 * (before.adhesion_limit_std / before.adhesion_limit) ** 2
         else:
             assert d.recovery == 1.0
             assert after.adhesion_limit == before.adhesion_limit
@@ -101,7 +103,7 @@ def test_a_creepage_scattered_by_noise_has_not_been_beyond_where_it_is_held() ->
     """Slip control at s = 0.008 with sigma_s = 0.001: single readings reach 0.011, past
     a model s_opt of 0.0105, but the creepage surely reached stays below it, so the limit
     keeps its extrapolation spread; and the scatter does not bracket the peak."""
-    g = LimitGuard(GATE)
+    g = LimitGuard(GATE, LOAD)
     rng = np.random.default_rng(3)
     for i in range(500):
         s = 0.008 + 0.001 * float(rng.standard_normal())
@@ -117,7 +119,7 @@ def test_a_creepage_scattered_by_noise_has_not_been_beyond_where_it_is_held() ->
 def _bracketed_then_held(factor: float, hold: float = 2.0) -> DemonstratedAdhesion:
     """Swept up past the peak to s = 0.3 by t = 4 s, then held there for ``hold`` s on
     a surface that transmits ``factor`` times what it did."""
-    d = DemonstratedAdhesion()
+    d = DemonstratedAdhesion(LOAD)
     _sweep(d, np.linspace(0.001, 0.3, 200))
     assert d.bracketed
     for i in range(int(hold / 0.02)):
@@ -150,28 +152,30 @@ def test_a_stationary_falling_branch_knows_the_peak_as_well_as_its_reference_did
     age_long = long.stamp - long.shown_at
     assert age_short == pytest.approx(age_long, abs=0.05)
     assert 2.0 < age_short < 4.0  # the bound was last shown near s = 0.0125, at t ~ 0.1 s
-    # the frictional work likewise: 2 s more at s = 0.3 would add 2 * 0.21 * 0.3 * 33.3 m
-    assert short.work_age() == pytest.approx(long.work_age(), rel=0.05)
+    # the heating likewise: known as far as it had risen when s first reached 0.3, while
+    # the heat state itself goes on rising towards the power held there
+    assert short.heat_rise() == pytest.approx(long.heat_rise(), rel=0.05)
+    assert long.heat > 1.05 * short.heat  # 2 s more of the power at s = 0.3
 
 
-def test_a_bracket_ages_with_the_frictional_work_done_since_it_was_shown() -> None:
+def test_a_bracket_ages_with_the_heating_since_it_was_shown() -> None:
     """The same sweep past the peak, in the same time, at 20 and at 60 m/s: the faster
-    wheel slid three times as far and did three times the frictional work, and the
-    bracket's sigma carries the difference (WORK_SPREAD, per unit of work); the time drift is
-    the same."""
-    slow, fast = DemonstratedAdhesion(), DemonstratedAdhesion()
+    wheel put three times the frictional power into the contact, its heat state rose three
+    times as much, and the bracket's sigma carries the difference (HEAT_SPREAD, per watt);
+    the time drift is the same."""
+    slow, fast = DemonstratedAdhesion(LOAD), DemonstratedAdhesion(LOAD)
     creepages = np.linspace(0.001, 0.3, 200)
     _sweep(slow, creepages, speed=20.0)
     _sweep(fast, creepages, speed=60.0)
     assert slow.bracketed and fast.bracketed
-    assert slow.work_age() > 1.0  # [m]: 0.2 m/s and more, sliding for ~3.5 s
-    assert fast.work_age() == pytest.approx(3.0 * slow.work_age())
+    assert slow.heat_rise() > 1e4  # [W]: ~0.21 * 63.8 kN * 0.3 * 20 m/s at the end, lagged
+    assert fast.heat_rise() == pytest.approx(3.0 * slow.heat_rise())
     lim = LimitEstimate(0.28, 0.01, 0.01, 0.001)
     consistency = InnovationConsistency(GATE)
     sigma_slow = trusted_limit(lim, slow, consistency).limit
     sigma_fast = trusted_limit(lim, fast, consistency).limit
     assert sigma_fast.adhesion_limit == sigma_slow.adhesion_limit
-    extra = WORK_SPREAD**2 * (fast.work_age() ** 2 - slow.work_age() ** 2)
+    extra = HEAT_SPREAD**2 * (fast.heat_rise() ** 2 - slow.heat_rise() ** 2)
     extra *= sigma_fast.adhesion_limit**2
     gained = sigma_fast.adhesion_limit_std**2 - sigma_slow.adhesion_limit_std**2
     assert gained == pytest.approx(extra, rel=1e-6)
@@ -180,9 +184,9 @@ def test_a_bracket_ages_with_the_frictional_work_done_since_it_was_shown() -> No
 def test_a_bracket_held_while_the_vehicle_slows_carries_the_speed_in_sigma() -> None:
     """The same sweep past the peak, then 1 s at s = 0.3 at the sweep's speed or while the
     vehicle slows by 20 % (a braking test): the bracket holds in both, and the slowing one's
-    sigma carries SPEED_SENSITIVITY of the log of the speed change on top (less the work
+    sigma carries SPEED_SENSITIVITY of the log of the speed change on top (less the heat
     spread of the slower sliding)."""
-    held, slowed = DemonstratedAdhesion(), DemonstratedAdhesion()
+    held, slowed = DemonstratedAdhesion(LOAD), DemonstratedAdhesion(LOAD)
     creepages = np.linspace(0.001, 0.3, 200)
     _sweep(held, creepages)
     _sweep(slowed, creepages)
@@ -198,15 +202,15 @@ def test_a_bracket_held_while_the_vehicle_slows_carries_the_speed_in_sigma() -> 
     braked = trusted_limit(lim, slowed, consistency).limit
     assert braked.adhesion_limit == steady.adhesion_limit
     gained = braked.adhesion_limit_std**2 - steady.adhesion_limit_std**2
-    work = WORK_SPREAD**2 * (slowed.work_age() ** 2 - held.work_age() ** 2)  # slower: less
-    expected = (slowed.speed_spread() ** 2 + work) * braked.adhesion_limit**2
+    heat = HEAT_SPREAD**2 * (slowed.heat_rise() ** 2 - held.heat_rise() ** 2)  # slower: less
+    expected = (slowed.speed_spread() ** 2 + heat) * braked.adhesion_limit**2
     assert gained == pytest.approx(expected, rel=1e-6)
     assert gained > 0.5 * (slowed.speed_spread() * braked.adhesion_limit) ** 2
 
 
 def _guard_past_the_peak() -> LimitGuard:
     """A guard that saw :func:`_curve` swept up past its peak to s = 0.3 by t = 4 s."""
-    g = LimitGuard(GATE)
+    g = LimitGuard(GATE, LOAD)
     for i, s in enumerate(np.linspace(0.001, 0.3, 200)):
         g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
     return g
@@ -251,7 +255,7 @@ def test_a_surface_seen_to_move_ages_while_the_creepage_does_not_probe_the_peak(
     lim = LimitEstimate(0.33, 0.005, 0.02, 0.001)
     moved = _guard_past_the_peak()
     _hold(moved, 0.32)
-    quiet = LimitGuard(GATE)  # rolling below the peak all along
+    quiet = LimitGuard(GATE, LOAD)  # rolling below the peak all along
     stds: dict[str, list[float]] = {"moved": [], "quiet": []}
     gaps = []  # the model's gap to the moved surface's aged edge
     for name, g in (("moved", moved), ("quiet", quiet)):
@@ -352,7 +356,7 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
         low = LimitEstimate(0.15, 0.005, 0.01, 0.001)  # a model far below the old peak
         gap = before.adhesion_limit - low.adhesion_limit  # up to the forgotten bound, about
         held = g.publish(low).limit.adhesion_limit_std
-        fresh = LimitGuard(GATE).publish(low).limit.adhesion_limit_std  # nothing known
+        fresh = LimitGuard(GATE, LOAD).publish(low).limit.adhesion_limit_std  # nothing known
         if s < 0.3:  # unknown: the bound stays in sigma until the creepage comes down to it
             assert held**2 >= fresh**2 + (0.9 * FORGOTTEN_BOUND_SPREAD * gap) ** 2
             for i, s_down in enumerate(np.linspace(s, 0.01, 30)):
@@ -368,7 +372,7 @@ def test_a_change_flagged_beyond_a_bracketed_peak_is_judged_by_the_falling_branc
 
 def test_a_change_flagged_before_any_bracket_forgets_at_once() -> None:
     """At braking onset nothing brackets a peak: a flag forgets the surface at once."""
-    g = LimitGuard(GATE)
+    g = LimitGuard(GATE, LOAD)
     for i in range(20):
         g.observe(measurement(0.02 * i, 0.002, 0.1), 1.0, False)
     assert g.demonstrated.value > 0.09 and not g.demonstrated.bracketed
@@ -404,7 +408,7 @@ def test_a_change_flagged_on_the_rising_branch_keeps_the_forgotten_bound_in_sigm
     for i, s in enumerate(np.linspace(0.002, 0.01, 20)):  # applied again, up to the peak
         g.observe(measurement(6.5 + 0.02 * i, float(s), _curve(float(s))), 1.0, False)
     assert g.publish(lim).limit.adhesion_limit_std < 0.5 * FORGOTTEN_BOUND_SPREAD * bound
-    controlled = LimitGuard(GATE)  # a slip controller holding s = 0.003
+    controlled = LimitGuard(GATE, LOAD)  # a slip controller holding s = 0.003
     for i in range(20):
         controlled.observe(measurement(0.02 * i, 0.003, 0.15), 1.0, False)
     for i in range(DEMONSTRATION_RUN):
@@ -436,7 +440,7 @@ def test_the_extrapolation_reaches_the_bound_as_it_may_have_aged() -> None:
     lim = LimitEstimate(0.35, 0.001, 0.01, 0.001)
 
     def after(seconds: float) -> tuple[float, float]:
-        g = LimitGuard(GATE)
+        g = LimitGuard(GATE, LOAD)
         for i, s in enumerate(np.linspace(0.0005, 0.008, 100)):
             g.observe(measurement(0.02 * i, float(s), _curve(float(s))), 1.0, False)
         for i in range(int(seconds / 0.02)):
@@ -454,7 +458,7 @@ def test_the_extrapolation_reaches_the_bound_as_it_may_have_aged() -> None:
 
 
 def test_limit_never_below_the_demonstrated_adhesion() -> None:
-    d = DemonstratedAdhesion()
+    d = DemonstratedAdhesion(LOAD)
     for i in range(3):
         d.add(measurement(0.02 * i, 0.02, 0.38))
     ok = InnovationConsistency(GATE)
@@ -473,7 +477,7 @@ def test_limit_never_below_the_demonstrated_adhesion() -> None:
 
 
 def test_guard_forgets_the_surface_on_a_change() -> None:
-    g = LimitGuard(GATE)
+    g = LimitGuard(GATE, LOAD)
     for i in range(5):
         g.observe(measurement(0.02 * i, 0.02, 0.38), 1.0, False)
     sure = 0.02 - 2.0 * math.sqrt(2.5e-9)  # |s| - 2 sigma_s
@@ -505,7 +509,7 @@ def test_a_surface_seen_to_rise_ages_what_the_rails_show_at_the_rate_it_moved() 
     lim = LimitEstimate(0.2, 0.005, 0.01, 0.001)  # the model below the bound
     consistency = InnovationConsistency(GATE)
     for rise, moved in ((1.2, True), (1.0 + 0.5 * RECOVERY_MIN, False)):
-        d = DemonstratedAdhesion()
+        d = DemonstratedAdhesion(LOAD)
         _sweep(d, np.linspace(0.001, 0.3, 200))
         assert d.bracketed and d.drift_rate == 0.0
         peak, t = d.value, d.shown_at + 4.0

@@ -5,8 +5,8 @@ is at least that (:class:`DemonstratedAdhesion`, a lower bound one glitch cannot
 Once the creepage has gone on past the bound's creepage and the adhesion fell short of
 it, the data bracket the peak; the falling branch then tells whether the surface has risen
 since (cleaned by the sliding) or declined (heated), and the bracket ages with the time
-and the frictional work since the rails last showed the surface, and with the change of the
-vehicle speed since (the friction depends on the sliding speed). How the published limit
+and the heating of the contact since the rails last showed the surface, and with the change
+of the vehicle speed since (the friction depends on the sliding speed). How the published limit
 uses all this is :mod:`~wheel_rail_adhesion.estimation.trust`'s.
 """
 
@@ -47,6 +47,14 @@ REVISIT_SHORTFALL = 0.03
 """Relative shortfall below the bound that, at a revisited creepage, means the rails no
 longer transmit it [-]: Polach's dry and wet curves stay within ~2.5 % of their peak over
 s_opt/1.25 ... 1.25 s_opt on the bundled rig."""
+HEAT_TIME_CONSTANT = 2.0
+"""Time constant of the contact's heat state [s]: a first-order lag of the frictional
+power per contact, the lumped running-band temperature rise, which follows the power a
+sliding wheel puts in and falls once it rolls (the band heats and cools over the seconds
+a wheel slides: Ertz & Knothe 2002). Chosen on the matrix's tune part with the spread per
+watt (:data:`~.trust.HEAT_SPREAD`): with 0.5, 1 and 2 s the smallest spread that keeps
+every thermal run there from over-claiming is 7e-7 per W (with 4 s, T38 over-claims at
+7e-7), and 2 s costs the fewest sharpness failures there (14 against 15)."""
 RECOVERY_MIN = 0.10
 """Relative rise of the falling branch, at a creepage no smaller, that says the surface
 improved while the peak was bracketed [-]. Chosen on the matrix's tune part: with 3 % (the
@@ -66,8 +74,9 @@ class DemonstratedAdhesion:
     maximum over measurements of the smallest |mu| - 2 sigma_mu of the last
     :data:`DEMONSTRATION_RUN` (a lower bound of the peak; module docstring)."""
 
-    def __init__(self) -> None:
-        self.work = 0.0  # frictional work per unit normal load so far [m]
+    def __init__(self, normal_load: float) -> None:
+        self.normal_load = normal_load  # Q per contact [N], for the frictional power
+        self.heat = 0.0  # the contact's heat state: lagged frictional power [W]
         self.speed = math.nan  # the newest measurement's |V| [m/s]
         self.reset()
 
@@ -82,7 +91,7 @@ class DemonstratedAdhesion:
         self._risen_beyond = False  # the bound was raised beyond a bracketed peak's creepage
         self.shown_at = math.nan  # when the rails last showed the bound [s]
         self.shown_speed = math.nan  # at which vehicle speed |V| [m/s]
-        self.shown_work = math.nan  # the frictional work done by then [m]
+        self.shown_heat = math.nan  # the heat state by then [W]
         self.stamp = math.nan  # the newest measurement's [s]
         self.drift_rate = 0.0  # relative rate the surface has been seen to move at [1/s]
         self._rise_from: tuple[float, float] | None = None  # (peak, when shown) risen from
@@ -149,9 +158,9 @@ class DemonstratedAdhesion:
             upper = max(lo + 2.0 * DEMONSTRATION_SIGMAS * sd for lo, sd in self._recent)
             self.decline = ref.decline * min(upper / ref.lower, 1.0)
             self.shown_at = max(self.shown_at, stamp - ref.age)
-            self.shown_work = max(self.shown_work, self.work - ref.work_age)
+            self.shown_heat = max(self.shown_heat, self.heat - ref.heat_rise)
         self._falling.record(
-            s, stamp, self._recent[-1][0], self.decline, self.age_at(stamp), self.work_age()
+            s, stamp, self._recent[-1][0], self.decline, self.age_at(stamp), self.heat_rise()
         )
 
     def age_at(self, stamp: float) -> float:
@@ -164,18 +173,22 @@ class DemonstratedAdhesion:
         the rate it has been seen to move (:attr:`drift_rate`)."""
         return self.drift_rate * self.age_at(self.stamp)
 
-    def work_age(self) -> float:
-        """Frictional work per unit normal load since the surface was shown [m]."""
-        age = self.work - self.shown_work
-        return age if age > 0.0 else 0.0  # also before any bound (NaN)
+    def heat_rise(self) -> float:
+        """How much the heat state has risen since the rails showed the surface [W]; 0 if
+        it has fallen (a cooler contact than then) and before any bound."""
+        rise = self.heat - self.shown_heat
+        return rise if rise > 0.0 else 0.0  # also before any bound (NaN)
 
-    def _add_work(self, m: AdhesionMeasurement) -> None:
-        """Work per unit normal load since the last measurement: frictional power / Q * dt
-        [m] (:func:`~wheel_rail_adhesion.physics.effects.frictional_power`; dt <= 1 s)."""
+    def _add_heat(self, m: AdhesionMeasurement) -> None:
+        """The heat state after the measurement: the frictional power per contact
+        (:func:`~wheel_rail_adhesion.physics.effects.frictional_power`) through a
+        first-order lag of :data:`HEAT_TIME_CONSTANT` (exact for a power held over the step;
+        dt <= 1 s)."""
         dt = m.stamp - self.stamp
         if dt > 0.0:
-            power = frictional_power(m.adhesion, 1.0, m.creepage, m.vehicle_speed)
-            self.work += float(power) * min(dt, 1.0)
+            power = frictional_power(m.adhesion, self.normal_load, m.creepage, m.vehicle_speed)
+            weight = 1.0 - math.exp(-min(dt, 1.0) / HEAT_TIME_CONSTANT)
+            self.heat += (float(power) - self.heat) * weight
 
     def _note_drift(self, rise_from: tuple[float, float], shown: float, stamp: float) -> None:
         """A bound ``shown`` [-] at ``stamp`` [s] above the peak bracketed before it
@@ -190,7 +203,7 @@ class DemonstratedAdhesion:
 
     def _mark_shown(self, stamp: float) -> None:
         """The rails showed the surface at ``stamp`` [s]: both ages restart."""
-        self.shown_at, self.shown_work = stamp, self.work
+        self.shown_at, self.shown_heat = stamp, self.heat
         self.shown_speed = self.speed
 
     def speed_spread(self) -> float:
@@ -222,7 +235,7 @@ class DemonstratedAdhesion:
         self.speed = abs(m.vehicle_speed)
         sigma = math.sqrt(max(m.adhesion_var, 0.0))
         s = abs(m.creepage)
-        self._add_work(m)
+        self._add_heat(m)
         self._lowest_creepage = min(self._lowest_creepage, s)
         surely_short = abs(m.adhesion) + 2.0 * DEMONSTRATION_SIGMAS * sigma < self.value
         if s * REVISIT_BAND < self._creepage and surely_short:

@@ -144,7 +144,7 @@ class _Axle:
             bound=config.radius_calibration_bound,
             enabled=config.radius_calibration and "creepage_offset" not in config.effects,
         )
-        self.guard = LimitGuard(self.bank.filters[0].gate)
+        self.guard = LimitGuard(self.bank.filters[0].gate, rig.normal_load)
         self._reset_effect()
 
     def _build_model(self, rig: RigParameters, config: EstimatorConfig) -> None:

@@ -40,14 +40,14 @@ def _bin(s: float) -> int:
 @dataclass(frozen=True, slots=True)
 class Reference:
     """The highest earlier lower bound ``lower`` = |mu| - 2 sigma [-] at a creepage no
-    smaller, with the ``decline`` factor [-], the bracket ``age`` [s] and its ``work_age``
-    (frictional work per unit normal load since the surface was shown [m]) it was measured
+    smaller, with the ``decline`` factor [-], the bracket ``age`` [s] and its ``heat_rise``
+    (how much hotter the contact was than when the surface was shown [W]) it was measured
     under."""
 
     lower: float
     decline: float
     age: float
-    work_age: float
+    heat_rise: float
 
 
 class FallingBranch:
@@ -57,7 +57,7 @@ class FallingBranch:
         self._lower = np.full(_BINS, -math.inf)
         self._decline = np.ones(_BINS)
         self._age = np.zeros(_BINS)
-        self._work_age = np.zeros(_BINS)
+        self._heat_rise = np.zeros(_BINS)
         self._maturing: deque[tuple[float, int, float, float, float, float]] = deque()
 
     def reference(self, s: float, stamp: float) -> Reference | None:
@@ -66,10 +66,10 @@ class FallingBranch:
         :data:`FALLING_AGE` old, None if there is none."""
         maturing = self._maturing
         while maturing and maturing[0][0] <= stamp - FALLING_AGE:
-            _, k, lower, decline, age, work_age = maturing.popleft()
+            _, k, lower, decline, age, heat_rise = maturing.popleft()
             if lower > self._lower[k]:
                 self._lower[k], self._decline[k] = lower, decline
-                self._age[k], self._work_age[k] = age, work_age
+                self._age[k], self._heat_rise[k] = age, heat_rise
         k = _bin(s)
         best = k + int(np.argmax(self._lower[k:]))
         if not self._lower[best] > 0.0:
@@ -78,7 +78,7 @@ class FallingBranch:
             float(self._lower[best]),
             float(self._decline[best]),
             float(self._age[best]),
-            float(self._work_age[best]),
+            float(self._heat_rise[best]),
         )
 
     def record(
@@ -88,9 +88,9 @@ class FallingBranch:
         lower: float,
         decline: float,
         age: float,
-        work_age: float,
+        heat_rise: float,
     ) -> None:
         """Keep a reading at |s| = ``s`` [-] and ``stamp`` [s]: its ``lower`` bound [-],
-        and the ``decline`` [-], bracket ``age`` [s] and ``work_age`` [m] the surface was
+        and the ``decline`` [-], bracket ``age`` [s] and ``heat_rise`` [W] the surface was
         known by then."""
-        self._maturing.append((stamp, _bin(s), lower, decline, age, work_age))
+        self._maturing.append((stamp, _bin(s), lower, decline, age, heat_rise))

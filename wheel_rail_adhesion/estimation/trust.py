@@ -19,8 +19,8 @@ published limit consistent with what the measurements themselves show:
   changed while the wheel slid far past its peak shows only its falling branch, whose
   highest point is no peak): the peak is the bound's measured |mu|, known to its
   measurement sigma, :data:`BRACKET_SPREAD` and an ageing spread (:data:`BRACKET_DRIFT`
-  per sqrt of the time and :data:`WORK_SPREAD` per unit of the frictional work since the
-  surface was last seen: it may drift, and heat), whatever the model says; when the
+  per sqrt of the time and :data:`HEAT_SPREAD` per watt the contact's heat state has
+  risen since the surface was last seen: it may drift, and heat), whatever the model says; when the
   falling branch later rises at a creepage no smaller (by more than
   :data:`~.demonstrated.RECOVERY_MIN`: the surface improved, e.g. cleaned by the sliding),
   the peak is taken to have risen by as much, and sigma carries twice the rise (the peak
@@ -113,23 +113,31 @@ creepage returns to the bound's or to a falling-branch creepage seen before, the
 the drift (the decline and the recovery); over creepages seen for the first time nothing
 does. On the matrix's sweeps 2 % lifted the thermal sweeps' coverage (T25 80 -> 90 %) and
 three more sweeps failed the sharpness bound; 5 % put the clean sweeps' sigma at ~10 %.
-Beside the work spread (:data:`WORK_SPREAD`), which carries the heating, and the speed
+Beside the heat spread (:data:`HEAT_SPREAD`), which carries the heating, and the speed
 spread (:data:`~.demonstrated.SPEED_SENSITIVITY`), which carries a braking test's change
 of speed, 0.9 %, chosen on the matrix's tune part: the clean 80 km/h sweeps' sigma lies within the
 sharpness bound (T00 5.0 %, T51 4.7 % of the limit; 5.6 and 5.1 % with 1.1 %), the
 thermal sweep T25 keeps 93.6 % coverage, the WSP cycling run T16 97.9 %; accept part: A36
 96.4 %, A17 95.7 %, no run below 90 %."""
-WORK_SPREAD = 0.006
-"""Relative std a bracketed peak gains per unit of the frictional work per unit normal load
-since the rails last showed it [1/m]: the integral of |mu| |s| V dt. Frictional heating
-lowers the friction with the energy dissipated (contact temperatures of several hundred
-kelvin at large creepage: Ertz & Knothe 2002), and over the seconds a wheel slides the
-temperature rises with the energy, not with its root: the heating is a drift, not a random
-walk (the sweeps' thermal runs: the peak 4.8 % down after 4.6 m, 8.7 % after 6.5 m, 13 %
-after 8.7 m). Chosen on the matrix's tune part: 0.6 % brings the thermal sweep T25's
-coverage 84 -> 95 % (accept part: A24 91 -> 100 %); 0.75 % puts the clean sweep A47's
-sigma past the sharpness bound (4.2 -> 5.5 % of the limit); 1 % per sqrt(m), the random
-walk's form, brought T25 to 84 % only."""
+HEAT_SPREAD = 7e-7
+"""Relative std a bracketed peak gains per watt the contact's heat state has risen since
+the rails last showed it [1/W]
+(:attr:`~.demonstrated.DemonstratedAdhesion.heat`: the frictional power per contact
+|mu| Q |s| V through a first-order lag). Frictional heating lowers the friction with the
+contact temperature (several hundred kelvin at large creepage: Ertz & Knothe 2002), which
+follows the power the sliding wheel puts in and falls as the wheel rolls on: 0.07 % per
+kW, 14 % of the limit at 200 kW (the heavy rig's 80 kN contact sliding at s = 0.3 and
+230 km/h). The power carries the load per contact and the cooling, which a spread per
+unit of the frictional work per unit load (the integral of |mu| |s| V dt) does not: the
+matrix's dry thermal sweeps lose 0.10-0.15 % of their peak per kW of the lagged power,
+0.8-1.5 % per m of that work. Chosen on the tune part with the lag's time constant
+(:data:`~.demonstrated.HEAT_TIME_CONSTANT`) as the smallest of 5, 6 and 7e-7 with which
+no thermal run there over-claims more often than a calibrated sigma (T38 with 6e-7: 6.4 %
+of its estimates with the limit - 2 sigma above the truth). Side by side with a work
+spread of 0.6 %/m (the tune part's best): coverage failures 8 -> 7 (the thermal sweeps
+T25 92 -> 99 %, T38 91 -> 99 %; accept part: the heavy rig's A25 75 -> 92 %, over-claimed
+24.9 -> 7.9 %), runs over-claiming 4 -> 2, sharpness failures 26 -> 28 (the clean sweeps
+at 80 and 100 km/h T00 4.9 -> 5.6 %, A47 4.5 -> 5.2 % of the limit)."""
 RECOVERY_SPREAD = 2.0
 """Relative std of a bracketed peak per unit of the relative rise of its falling branch
 [-] (:meth:`~.demonstrated.DemonstratedAdhesion._track_recovery`). The peak is taken to have
@@ -161,7 +169,7 @@ alone (as a rise of the falling branch is the data's word alone: :data:`RECOVERY
 
 def ageing(demonstrated: DemonstratedAdhesion) -> float:
     """Relative std [-] what the rails showed has gained since they last showed it: the
-    time (:data:`BRACKET_DRIFT`), the frictional work (:data:`WORK_SPREAD`), the rate the
+    time (:data:`BRACKET_DRIFT`), the heating (:data:`HEAT_SPREAD`), the rate the
     surface has been seen to move at and the change of vehicle speed; 0 before any bound.
 
     A bracketed peak carries it in its sigma, and so does a bound published in place of a
@@ -178,7 +186,7 @@ def ageing(demonstrated: DemonstratedAdhesion) -> float:
         return 0.0
     return math.sqrt(
         BRACKET_DRIFT**2 * d.age_at(d.stamp)
-        + (WORK_SPREAD * d.work_age()) ** 2
+        + (HEAT_SPREAD * d.heat_rise()) ** 2
         + d.drift() ** 2
         + d.speed_spread() ** 2
     )
@@ -238,11 +246,12 @@ class LimitGuard:
     """The checks of one axle (module docstring): the largest creepage and the adhesion
     seen since the last change of surface, and the NIS window of the leading law filter.
 
-    ``gate``: the filters' outlier gate on the NIS [-].
+    ``gate``: the filters' outlier gate on the NIS [-]; ``normal_load``: Q per contact [N]
+    (the frictional power that heats the contact).
     """
 
-    def __init__(self, gate: float) -> None:
-        self.demonstrated = DemonstratedAdhesion()
+    def __init__(self, gate: float, normal_load: float) -> None:
+        self.demonstrated = DemonstratedAdhesion(normal_load)
         self.consistency = InnovationConsistency(gate)
         self.peak_creepage_seen = 0.0
         self._recent_creepage: deque[float] = deque(maxlen=DEMONSTRATION_RUN)

@@ -207,7 +207,6 @@ def summary_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -
         )
     failing = [r for r in rows if not r["passed"]]
     lines += ["", f"Failing runs: {len(failing)} of {len(rows)}."]
-    lines.append(_overclaim_line(rows))
     reasons: dict[str, int] = {}
     for r in failing:
         for reason in str(r["failures"]).split():
@@ -216,6 +215,7 @@ def summary_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -
         lines.append(
             "Failed criteria: " + ", ".join(f"{k} {v}" for k, v in sorted(reasons.items())) + "."
         )
+    lines.append(_overclaim_line(rows))
     return "\n".join(lines) + "\n"
 
 
