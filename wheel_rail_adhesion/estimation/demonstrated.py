@@ -5,9 +5,9 @@ is at least that (:class:`DemonstratedAdhesion`, a lower bound one glitch cannot
 Once the creepage has gone on past the bound's creepage and the adhesion fell short of
 it, the data bracket the peak; the falling branch then tells whether the surface has risen
 since (cleaned by the sliding) or declined (heated), and the bracket ages with the time
-and the heating of the contact since the rails last showed the surface, and with the change
-of the vehicle speed since (the friction depends on the sliding speed). How the published limit
-uses all this is :mod:`~wheel_rail_adhesion.estimation.trust`'s.
+and the heating of the contact since the rails last showed the surface, and with the
+change of the vehicle speed since (the friction depends on the sliding speed). How the
+published limit uses all this is :mod:`~wheel_rail_adhesion.estimation.trust`'s.
 """
 
 from __future__ import annotations
@@ -72,7 +72,11 @@ def sure_creepage(m: AdhesionMeasurement) -> float:
 class DemonstratedAdhesion:
     """The largest adhesion the rails have surely transmitted since :meth:`reset` [-]: the
     maximum over measurements of the smallest |mu| - 2 sigma_mu of the last
-    :data:`DEMONSTRATION_RUN` (a lower bound of the peak; module docstring)."""
+    :data:`DEMONSTRATION_RUN` (a lower bound of the peak; module docstring).
+
+    ``normal_load``: Q per contact [N], with which the frictional power heats the contact
+    (:attr:`heat`).
+    """
 
     def __init__(self, normal_load: float) -> None:
         self.normal_load = normal_load  # Q per contact [N], for the frictional power

@@ -20,8 +20,8 @@ published limit consistent with what the measurements themselves show:
   highest point is no peak): the peak is the bound's measured |mu|, known to its
   measurement sigma, :data:`BRACKET_SPREAD` and an ageing spread (:data:`BRACKET_DRIFT`
   per sqrt of the time and :data:`HEAT_SPREAD` per watt the contact's heat state has
-  risen since the surface was last seen: it may drift, and heat), whatever the model says; when the
-  falling branch later rises at a creepage no smaller (by more than
+  risen since the surface was last seen: it may drift, and heat), whatever the model
+  says; when the falling branch later rises at a creepage no smaller (by more than
   :data:`~.demonstrated.RECOVERY_MIN`: the surface improved, e.g. cleaned by the sliding),
   the peak is taken to have risen by as much, and sigma carries twice the rise (the peak
   may have risen more: :data:`RECOVERY_SPREAD`); when it transmits less than it did
