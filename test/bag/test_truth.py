@@ -45,6 +45,18 @@ def test_scores_split_at_the_first_excitation_and_count_the_2_sigma_band(tmp_pat
     assert (scores.samples_unexcited, scores.samples_excited) == (10, 10)
     assert scores.median_error_excited == pytest.approx(0.01)
     assert (scores.coverage_unexcited, scores.coverage_excited) == (1.0, 0.0)
+    assert scores.overclaimed_excited == 1.0  # 0.404 - 2 * 0.001 lies above the true 0.4
+
+
+def test_an_estimate_below_the_truth_misses_coverage_without_overclaiming(tmp_path) -> None:
+    """Under the truth by more than 2 sigma: outside the band, but on the safe side; a
+    traction limit (negative) is judged by its magnitude."""
+    t = np.arange(0.0, 2.0, 0.5)
+    truth = load_truth(write_truth(tmp_path / "truth.csv", t, np.full_like(t, 0.008)))
+    low = score_limits([estimate(ti, 0.39, 0.001) for ti in t], truth)
+    assert low.coverage_excited == 0.0 and low.overclaimed_excited == 0.0
+    traction = score_limits([estimate(ti, -0.41, 0.001) for ti in t], truth)
+    assert traction.coverage_excited == 0.0 and traction.overclaimed_excited == 1.0
 
 
 def test_truth_is_interpolated_on_the_sensor_clock(tmp_path) -> None:

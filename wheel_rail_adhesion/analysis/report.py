@@ -112,7 +112,11 @@ def limit_figures(
     estimator = AdhesionEstimator(rig, config)
     out = [o for s in samples for o in estimator.add(s)] + estimator.flush()
     scores = score_limits([o for o in out if isinstance(o, AdhesionEstimate)], truth)
-    return {"median_error": scores.median_error_excited, "coverage": scores.coverage_excited}
+    return {
+        "median_error": scores.median_error_excited,
+        "coverage": scores.coverage_excited,
+        "overclaimed": scores.overclaimed_excited,
+    }
 
 
 def _score_dict(score: CandidateScore) -> dict[str, Any]:

@@ -72,7 +72,10 @@ class LimitScores:
     Excited: from the first time the true |s| exceeded half the true s_opt onwards.
     median_error_excited: median |mu_max_est - mu_max| / mu_max there [-];
     coverage_excited / coverage_unexcited: share of estimates whose +-2 sigma band holds
-    the true limit, after and before excitation [-].
+    the true limit, after and before excitation [-];
+    overclaimed_excited: share after excitation whose lower edge |mu_max_est| - 2 sigma lies
+    above the true |mu_max| [-] (the unsafe side of a coverage miss: a wheel-slide
+    protection braking there asks more adhesion than the rails have).
     """
 
     median_error_excited: float
@@ -80,6 +83,7 @@ class LimitScores:
     coverage_unexcited: float
     samples_excited: int
     samples_unexcited: int
+    overclaimed_excited: float
 
 
 def limit_errors(
@@ -106,6 +110,14 @@ def score_limits(estimates: Sequence[AdhesionEstimate], truth: Truth) -> LimitSc
         return float(inside[mask].mean()) if mask.any() else float("nan")
 
     median = float(np.median(error[excited])) if excited.any() else float("nan")
+    lower = np.array([abs(e.adhesion_limit) - 2.0 * e.adhesion_limit_std for e in estimates])
+    over = lower > np.abs(truth.at(t, "mu_max"))
+    overclaimed = float(over[excited].mean()) if excited.any() else float("nan")
     return LimitScores(
-        median, share(excited), share(~excited), int(excited.sum()), int((~excited).sum())
+        median,
+        share(excited),
+        share(~excited),
+        int(excited.sum()),
+        int((~excited).sum()),
+        overclaimed,
     )
