@@ -280,17 +280,23 @@ def test_a_bracketed_peak_follows_the_friction_scale_of_the_effects() -> None:
     once the effect (cleaning) scales the friction by 1.5, what the rails transmit at
     s = 0.3 is 1.5 times the old falling branch, no rise of the base curve, and the
     published peak is the bracket times 1.5. Before the rails show the curve under the
-    new scale, the lift is the model's alone and sigma carries it."""
+    new scale, the lift is the model's alone: the limit stays the bracket and sigma carries
+    the lift (the lifted peak 1 sigma above); a fall of the scale is published at once."""
     g = _guard_past_the_peak()
     assert g.demonstrated.bracketed
     lim = LimitEstimate(0.28, 0.005, 0.01, 0.001)
     bracket = g.publish(lim, 1.0).limit
+    fall = 0.8
+    fallen = g.publish(LimitEstimate(fall * 0.28, fall * 0.005, 0.01, 0.001), fall).limit
+    assert fallen.adhesion_limit == pytest.approx(fall * bracket.adhesion_limit)
+    assert fallen.adhesion_limit_std >= EFFECT_LIFT_SPREAD * (1.0 - fall) * fallen.adhesion_limit
     scale = 1.5
     said = g.publish(LimitEstimate(scale * 0.28, scale * 0.005, 0.01, 0.001), scale).limit
-    assert said.adhesion_limit == pytest.approx(scale * bracket.adhesion_limit)
+    assert said.adhesion_limit == pytest.approx(bracket.adhesion_limit)
     # no data under the new scale yet: the lift is the effect model's word, sigma carries it
     lifted = EFFECT_LIFT_SPREAD * (scale - 1.0) * said.adhesion_limit
     assert said.adhesion_limit_std >= lifted
+    assert said.adhesion_limit + said.adhesion_limit_std >= scale * bracket.adhesion_limit
     _hold(g, scale * _curve(0.3), scale)
     assert g.demonstrated.bracketed and not g.demonstrated.peak_unlocated
     scaled = g.publish(LimitEstimate(scale * 0.28, scale * 0.005, 0.01, 0.001), scale).limit

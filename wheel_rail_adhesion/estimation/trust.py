@@ -75,7 +75,9 @@ sigma grows at :data:`MOVED_DRIFT` per sqrt of the time since it was last there.
 With effects in the model (``analyze``'s params file) the checks run on the base curve
 the law filters fit: |mu| over the effects' friction scale then, the limit times the scale
 now (:meth:`LimitGuard.observe`); a move of the scale the rails have not shown since is
-the effect model's word alone, and sigma carries it (:data:`EFFECT_LIFT_SPREAD`).
+the effect model's word alone: a fall is published at once (the safe side), a rise only
+once the rails show the curve under it, and sigma carries either
+(:data:`EFFECT_LIFT_SPREAD`).
 """
 
 from __future__ import annotations
@@ -164,7 +166,12 @@ Polach's (2005) dry and wet curves on the rig's contact transmit 94-95 % of thei
 EFFECT_LIFT_SPREAD = 1.0
 """Std of the published limit per unit of the relative change of the effects' friction
 scale since the data last showed the curve [-]: that change is the effect model's word
-alone (as a rise of the falling branch is the data's word alone: :data:`RECOVERY_SPREAD`)."""
+alone (as a rise of the falling branch is the data's word alone: :data:`RECOVERY_SPREAD`).
+A rise is not published until the rails show it, so that the band holds the lifted limit
+1 sigma above; side by side on issue 13's case of cleaning and a worn wheel together, with
+analyze's model.yaml (the fitted cleaning lifts the friction ~1 s before the sliding
+cleaned the rig's surface): median limit error 2.55 -> 1.86 % (``make acceptance-loop``),
+coverage 99.7 % and over-claimed share 0.3 % as they were."""
 
 
 def ageing(demonstrated: DemonstratedAdhesion) -> float:
@@ -379,10 +386,12 @@ class LimitGuard:
     def publish(self, lim: LimitEstimate, friction_scale: float = 1.0) -> TrustedLimit:
         """The limit to publish from the model's ``lim`` (:func:`widen_for_extrapolation`,
         then :func:`trusted_limit`), checked on the base curve and scaled back by the
-        effects' ``friction_scale`` [-] now (:meth:`observe`). While a flagged change is
-        judged, sigma carries the move of the falling branch across it; after a change
-        flagged on the rising branch, the gap up to the bound it forgot; after a fall, the
-        limit is held at the fallen peak until the data locate the new one."""
+        effects' ``friction_scale`` [-] now, or by the scale the rails last showed the curve
+        under where that is lower (:meth:`observe`; :data:`EFFECT_LIFT_SPREAD`). While a
+        flagged change is judged, sigma carries the move of the falling branch across it;
+        after a change flagged on the rising branch, the gap up to the bound it forgot;
+        after a fall, the limit is held at the fallen peak until the data locate the new
+        one."""
         d = self.demonstrated
         base = lim.scaled(1.0 / friction_scale)
         edge = d.value * max(1.0 - 2.0 * ageing(d), 0.0)  # the bound, as it may have aged
@@ -392,13 +401,14 @@ class LimitGuard:
         self._note_probe(lim.optimal_creepage)
         limit = limit.scaled(1.0, self._unprobed_spread() * abs(limit.adhesion_limit))
         lift = friction_scale / self._shown_scale - 1.0  # the effects' word alone
+        scale = min(friction_scale, self._shown_scale)  # a rise waits for the rails
         pending = self._flagged.pending_move  # a flagged change not yet judged
         relative = math.hypot(EFFECT_LIFT_SPREAD * lift, pending)
-        spread = relative * friction_scale * limit.adhesion_limit
+        spread = relative * scale * limit.adhesion_limit
         if self._forgotten is not None:
-            forgotten = self._forgotten.spread(limit.adhesion_limit) * friction_scale
+            forgotten = self._forgotten.spread(limit.adhesion_limit) * scale
             spread = math.hypot(spread, forgotten)
-        return TrustedLimit(limit.scaled(friction_scale, spread), trusted.mismatch)
+        return TrustedLimit(limit.scaled(scale, spread), trusted.mismatch)
 
 
 def _on_base_curve(m: AdhesionMeasurement, friction_scale: float) -> AdhesionMeasurement:
