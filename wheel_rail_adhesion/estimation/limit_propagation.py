@@ -245,8 +245,7 @@ def peak_moments(
         peaks[r], peak_creepages[r] = _parabolic_peak(mu, creepage, best, log_step)
         if r == 0:
             plateau = _plateau_creepage(mu, creepage, plateau_share * peaks[0])
-    moments = _weighted_moments(peaks, wm, wc), _weighted_moments(peak_creepages, wm, wc)
-    return moments[0], moments[1], plateau
+    return _weighted_moments(peaks, wm, wc), _weighted_moments(peak_creepages, wm, wc), plateau
 
 
 def _symmetric(cov: Array) -> Array:

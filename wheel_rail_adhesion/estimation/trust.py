@@ -115,12 +115,13 @@ creepage returns to the bound's or to a falling-branch creepage seen before, the
 the drift (the decline and the recovery); over creepages seen for the first time nothing
 does. On the matrix's sweeps 2 % lifted the thermal sweeps' coverage (T25 80 -> 90 %) and
 three more sweeps failed the sharpness bound; 5 % put the clean sweeps' sigma at ~10 %.
-Beside the heat spread (:data:`HEAT_SPREAD`), which carries the heating, and the speed
-spread (:data:`~.demonstrated.SPEED_SENSITIVITY`), which carries a braking test's change
-of speed, 0.9 %, chosen on the matrix's tune part: the clean 80 km/h sweeps' sigma lies within the
-sharpness bound (T00 5.0 %, T51 4.7 % of the limit; 5.6 and 5.1 % with 1.1 %), the
-thermal sweep T25 keeps 93.6 % coverage, the WSP cycling run T16 97.9 %; accept part: A36
-96.4 %, A17 95.7 %, no run below 90 %."""
+Beside the speed spread (:data:`~.demonstrated.SPEED_SENSITIVITY`), which carries a
+braking test's change of speed, and a spread for the heating, 0.9 %, chosen on the matrix's
+tune part with the heating as a work spread of 0.6 %/m: the clean 80 km/h sweeps' sigma
+within the sharpness bound (T00 5.0 %, T51 4.7 % of the limit; 5.6 and 5.1 % with 1.1 %),
+the thermal sweep T25 at 93.6 % coverage, the WSP cycling run T16 97.9 %; accept part: A36
+96.4 %, A17 95.7 %, no run below 90 %. With the heat spread (:data:`HEAT_SPREAD`) in that
+place, T00 is at 5.6 % and T51 at 5.1 %."""
 HEAT_SPREAD = 7e-7
 """Relative std a bracketed peak gains per watt the contact's heat state has risen since
 the rails last showed it [1/W]
@@ -208,13 +209,20 @@ class TrustedLimit:
 
 
 def trusted_limit(
-    lim: LimitEstimate, demonstrated: DemonstratedAdhesion, consistency: InnovationConsistency
+    lim: LimitEstimate,
+    demonstrated: DemonstratedAdhesion,
+    consistency: InnovationConsistency,
+    *,
+    aged: float | None = None,
 ) -> TrustedLimit:
     """The model's (extrapolation-widened) limit ``lim`` made consistent with the data:
     sigma scaled by the NIS test's factor, the limit raised to the demonstrated adhesion
     when it lies below it (the gap and the bound's own sigma go into sigma). The sign of
     the limit (braking +, traction -) is kept. A bracketed peak replaces the model's limit:
-    the bound's measured |mu| (the bound plus its 2 sigma), with the bracket's sigma."""
+    the bound's measured |mu| (the bound plus its 2 sigma), with the bracket's sigma.
+    ``aged``: :func:`ageing` of ``demonstrated`` where the caller has it already."""
+    if aged is None:
+        aged = ageing(demonstrated)
     factor = consistency.sigma_factor
     sign = -1.0 if lim.adhesion_limit < 0 else 1.0
     if demonstrated.bracketed:
@@ -224,7 +232,7 @@ def trusted_limit(
         peak = shown * recovery * decline
         relative = math.sqrt(
             BRACKET_SPREAD**2
-            + ageing(demonstrated) ** 2
+            + aged**2
             + (RECOVERY_SPREAD * (recovery - 1.0)) ** 2
             + (1.0 - decline) ** 2
         )
@@ -241,9 +249,9 @@ def trusted_limit(
     if gap > 0.0:
         value = bound
         spread = REFUTED_SPREAD * gap if refuted else 0.0
-        aged = bound * ageing(demonstrated)
+        drift = bound * aged
         std = math.sqrt(
-            std**2 + spread**2 + aged**2 + (DEMONSTRATION_SIGMAS * demonstrated.sigma) ** 2
+            std**2 + spread**2 + drift**2 + (DEMONSTRATION_SIGMAS * demonstrated.sigma) ** 2
         )
     out = LimitEstimate(sign * value, std, lim.optimal_creepage, lim.optimal_creepage_std)
     return TrustedLimit(out, refuted or consistency.mismatch)
@@ -394,9 +402,10 @@ class LimitGuard:
         one."""
         d = self.demonstrated
         base = lim.scaled(1.0 / friction_scale)
-        edge = d.value * max(1.0 - 2.0 * ageing(d), 0.0)  # the bound, as it may have aged
+        aged = ageing(d)
+        edge = d.value * max(1.0 - 2.0 * aged, 0.0)  # the bound, as it may have aged
         widened = widen_for_extrapolation(base, edge, self.peak_creepage_seen, d.peak_unlocated)
-        trusted = trusted_limit(widened, self.demonstrated, self.consistency)
+        trusted = trusted_limit(widened, d, self.consistency, aged=aged)
         limit = trusted.limit if self._fallen is None else self._fallen.hold(trusted.limit, d.value)
         self._note_probe(lim.optimal_creepage)
         limit = limit.scaled(1.0, self._unprobed_spread() * abs(limit.adhesion_limit))

@@ -55,10 +55,10 @@ REFUTED_MAX = 0.01
 SHARPNESS_CLEAN_MAX = 0.05
 SHARPNESS_MAX = 0.15
 Z_SPREAD_RANGE = (0.5, 1.5)
-GAUSSIAN_OVERCLAIM = 0.0228
-"""Share of estimates a calibrated Gaussian sigma over-claims by (one tail beyond 2 sigma)
-[-]: the reference the matrix's over-claimed share is reported against (not an acceptance
-criterion of the issues)."""
+GAUSSIAN_OVERCLAIM = 0.5 * math.erfc(2.0 / math.sqrt(2.0))
+"""Share of estimates a calibrated Gaussian sigma over-claims by, its one tail beyond
+2 sigma, 1 - Phi(2) = 0.0228 [-]: the reference the matrix's over-claimed share is reported against
+(not an acceptance criterion of the issues)."""
 
 
 @dataclass(frozen=True)
