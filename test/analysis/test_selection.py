@@ -2,24 +2,42 @@
 acceptance of issue 13 (``loop_acceptance``, minutes) on simulated recordings whose rig.yaml
 declares nothing: two effects at once, a late torque channel, a change of surface under slip
 control; and with analyze's model.yaml the online limit within 2 % (median) and its +-2
-sigma band holding the truth at least 90 % of the time on every case."""
+sigma band holding the truth at least 90 % of the time on every case — with why the change
+under slip control cannot meet the 2 %: a twin surface its readings cannot tell apart."""
 
 from __future__ import annotations
 
 import json
 import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from conftest import recording_samples, rig_of
 
+from wheel_rail_adhesion.analysis.fit import measure
 from wheel_rail_adhesion.analysis.report import run_analysis
 from wheel_rail_adhesion.analysis.selection import analyze_samples
+from wheel_rail_adhesion.bag.reader import open_recording
+from wheel_rail_adhesion.bag.truth import load_truth
+from wheel_rail_adhesion.config.rig_sheet import RigParameters
+from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
+from wheel_rail_adhesion.estimation.estimator import (
+    AdhesionEstimator,
+    EstimatorConfig,
+    make_contact,
+)
+from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.sim.scenarios import get_scenario
 from wheel_rail_adhesion.sim.simulate import simulate_to_bag
+from wheel_rail_adhesion.sim.true_contact import POLACH_WET
 
 acceptance = pytest.mark.loop_acceptance
+
+WET_OPTIMAL_CREEPAGE = 0.042
+"""s_opt [-] of Polach's (2005) wet set on the simulated rig at 160 km/h."""
 
 CASES: dict[str, tuple[str, dict[str, Any]]] = {
     # cleaning and a worn wheel (1.2 mm on R = 0.46 m) together
@@ -124,3 +142,63 @@ def test_model_yaml_brings_the_limit_within_2_percent(
     after = reports[case]["limit_after"]
     assert after["median_error"] <= 0.02
     assert after["coverage"] >= 0.90
+
+
+TWIN_WET = {"mu0": 0.297, "A": 0.7758, "B": 0.7558, "k_A": 0.2962, "k_S": 0.1035}
+"""A wet surface the dry-to-wet case's readings cannot tell from Polach's (2005) wet set:
+on the rig's contact at 160 km/h its curve lies within 5e-5 of the wet set's up to
+|s| = 0.023 (the largest creepage the slip controller lets the wheel reach after the
+change), while its peak is 10 % higher (0.228 against 0.207): less falling friction
+(A 0.78 against 0.4) and a steeper fall (B 0.76 against 0.2 s/m)."""
+
+
+@acceptance
+def test_the_readings_of_the_dry_to_wet_case_cannot_tell_its_wet_peak_to_2_percent(
+    tmp_path: Path,
+) -> None:
+    """Why the dry-to-wet case under slip control misses the 2 % target: after the change
+    the wheel shows the wet surface only up to |s| = 0.022, half its s_opt. The same test
+    on a twin surface whose curve is the same there (:data:`TWIN_WET`) gives readings that
+    differ by far less than their noise, while the true limits differ by 10 %: no estimate
+    from those readings can be within 2 % of both (that takes limits within 4 %). The
+    online estimator does what the readings allow: the same limit on both, to a fraction
+    of the truths' difference."""
+    scenario, overrides = CASES["dry_to_wet"]
+    twin = {f"contaminated.parameters.{k}": v for k, v in TWIN_WET.items() if "k_" not in k}
+    twin |= {"contaminated.k_A": TWIN_WET["k_A"], "contaminated.k_S": TWIN_WET["k_S"]}
+    bags = [
+        simulate_to_bag(scenario, tmp_path / name, overrides=overrides | extra)
+        for name, extra in (("wet", {}), ("twin", twin))
+    ]
+    config = get_scenario(scenario).config
+    change = config.clock_start + config.supply.changes[0][0]
+    rig = RigParameters.from_file(bags[0] / "rig.yaml")
+    truths = [load_truth(b / "truth.csv") for b in bags]
+    curve = CreepCurve("polach_exponential", make_contact(rig, EstimatorConfig()))
+    wet_set = dict(POLACH_WET.parameters) | {"k_A": POLACH_WET.k_A, "k_S": POLACH_WET.k_S}
+    u = [_unbounded(curve, values) for values in (wet_set, TWIN_WET)]
+    for truth, law in zip(truths, u, strict=True):  # the curves are the simulator's
+        shown = (truth.t > change + 0.5) & (truth.creepage > 0.0)
+        model = curve.adhesion_magnitude(law, truth.creepage[shown], truth.columns["V"][shown])
+        assert np.allclose(model, truth.adhesion[shown], rtol=1e-3, atol=1e-5)
+    for bag in bags:  # where the readings show the wet surface, the two curves are one
+        readings = measure(open_recording(bag).samples(), rig)
+        after = readings.t >= change
+        s, speed = np.abs(readings.creepage[after]), readings.vehicle_speed[after]
+        assert 0.02 < s.max() < 0.6 * WET_OPTIMAL_CREEPAGE  # the slide: half the wet s_opt
+        apart = np.abs(np.subtract(*(curve.adhesion_magnitude(x, s, speed) for x in u)))
+        assert apart.max() < 0.1 * np.sqrt(np.median(readings.adhesion_var[after]))
+    limits = [float(np.median(t.adhesion_limit[t.t > change + 1.0])) for t in truths]
+    assert limits[1] / limits[0] > 1.02 / 0.98  # no value within 2 % of both
+    published = []
+    for bag in bags:
+        estimator = AdhesionEstimator(rig, EstimatorConfig())
+        out = [o for sample in open_recording(bag).samples() for o in estimator.add(sample)]
+        estimates = [o for o in out if isinstance(o, AdhesionEstimate) and o.stamp > change + 1.0]
+        published.append(float(np.median([e.adhesion_limit for e in estimates])))
+    assert abs(published[1] - published[0]) < 0.25 * (limits[1] - limits[0])
+
+
+def _unbounded(curve: CreepCurve, values: dict[str, float]) -> np.ndarray:
+    """The state vector u of ``curve`` for physical parameter ``values``."""
+    return np.array([p.to_unbounded(values[p.name]) for p in curve.parameters])
