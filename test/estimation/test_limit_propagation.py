@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from conftest import CONTACT
 from filterpy.kalman import MerweScaledSigmaPoints, unscented_transform
+from scipy.stats import truncnorm
 
 from wheel_rail_adhesion.estimation.creep_curve import CreepCurve
 from wheel_rail_adhesion.estimation.limit_propagation import (
@@ -224,3 +225,26 @@ def test_a_scaled_limit_scales_its_std_and_adds_a_spread_in_quadrature() -> None
     assert out.adhesion_limit == pytest.approx(-0.3)
     assert out.adhesion_limit_std == pytest.approx(np.hypot(0.015, 0.02))
     assert (out.optimal_creepage, out.optimal_creepage_std) == (0.01, 0.002)
+
+
+@pytest.mark.parametrize(("mean", "std"), [(0.9, 0.3), (1.3, 1.3), (0.98, 0.05), (-0.8, 0.5)])
+def test_a_limit_cut_to_its_physical_range_has_the_truncated_normals_moments(
+    mean: float, std: float
+) -> None:
+    """Known answer: scipy's truncated normal on 0 <= |mu_max| <= 1 (the sign kept)."""
+    lim = LimitEstimate(mean, std, 0.01, 0.002)
+    cut = lim.below(1.0)
+    a, b = (0.0 - abs(mean)) / std, (1.0 - abs(mean)) / std
+    expected_mean, expected_var = truncnorm.stats(a, b, loc=abs(mean), scale=std, moments="mv")
+    assert abs(cut.adhesion_limit) == pytest.approx(float(expected_mean), rel=1e-9)
+    assert cut.adhesion_limit_std == pytest.approx(float(np.sqrt(expected_var)), rel=1e-9)
+    assert np.sign(cut.adhesion_limit) == np.sign(mean)
+    assert 0.0 < abs(cut.adhesion_limit) < min(abs(mean), 1.0) and cut.adhesion_limit_std < std
+    assert (cut.optimal_creepage, cut.optimal_creepage_std) == (0.01, 0.002)
+
+
+def test_a_limit_far_below_the_ceiling_is_not_cut_and_one_beyond_it_is_the_ceiling() -> None:
+    inside = LimitEstimate(0.4, 0.5, 0.01, 0.002)
+    assert inside.below(1.0) is inside  # the ceiling more than one sigma away
+    beyond = LimitEstimate(3.0, 0.01, 0.01, 0.002).below(1.0)
+    assert beyond.adhesion_limit == 1.0 and beyond.adhesion_limit_std == 0.01

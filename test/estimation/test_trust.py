@@ -26,7 +26,7 @@ from wheel_rail_adhesion.estimation.demonstrated import (
 )
 from wheel_rail_adhesion.estimation.extrapolation import EXTRAPOLATION_SPREAD, UNLOCATED_SPREAD
 from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
-from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
+from wheel_rail_adhesion.estimation.measurement import ADHESION_CEILING, AdhesionMeasurement
 from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 from wheel_rail_adhesion.estimation.trust import (
     EFFECT_LIFT_SPREAD,
@@ -480,6 +480,20 @@ def test_limit_never_below_the_demonstrated_adhesion() -> None:
     assert traction.limit.adhesion_limit == pytest.approx(-d.value)
     above = trusted_limit(LimitEstimate(0.40, 0.005, 0.015, 0.001), d, ok)
     assert above.limit.adhesion_limit == 0.40 and not above.mismatch
+
+
+def test_no_limit_is_published_beyond_what_a_contact_can_transmit() -> None:
+    """A model re-opened on the rising branch can put its peak at mu = 1.4 +- 1.2; the
+    published limit is that Gaussian cut to the physical range 0..ADHESION_CEILING."""
+    g = LimitGuard(GATE, LOAD)
+    for i in range(5):
+        g.observe(measurement(0.02 * i, 0.002, 0.15), 1.0, False)
+    wild = LimitEstimate(1.4, 1.2, 0.4, 0.1)
+    for lim in (wild, LimitEstimate(-1.4, 1.2, -0.4, 0.1)):
+        out = g.publish(lim).limit
+        assert 0.15 < abs(out.adhesion_limit) < ADHESION_CEILING
+        assert out.adhesion_limit_std < 0.5 * ADHESION_CEILING  # the range holds it
+        assert np.sign(out.adhesion_limit) == np.sign(lim.adhesion_limit)
 
 
 def test_guard_forgets_the_surface_on_a_change() -> None:

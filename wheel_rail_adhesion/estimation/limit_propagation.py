@@ -16,7 +16,7 @@ friction_and_factors`) between the two.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints
@@ -33,6 +33,13 @@ PLATEAU_SHARE = 0.99
 (:attr:`LimitEstimate.plateau_creepage`): within 1 %, the spread a bracketed peak keeps
 beyond its measurement sigma (:data:`~wheel_rail_adhesion.estimation.trust.BRACKET_SPREAD`),
 so that a creepage there has shown the peak as well as a bracket shows it."""
+TRUNCATION_SIGMAS = 1.0
+"""The limit's Gaussian is cut at the ceiling where that lies within this many sigmas of
+the mean [-] (:meth:`LimitEstimate.below`): then at least 16 % of it claims more adhesion
+than any contact transmits. A ceiling further away is left alone: the published Gaussians
+are a safe limit with a sigma widened by how much higher the peak may lie (a recovery, a
+forgotten bound), and cutting one of them (at 0 below, with the ceiling above) would move
+its mean up, to the unsafe side."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,6 +70,37 @@ class LimitEstimate:
             self.optimal_creepage_std,
             self.plateau_creepage,
         )
+
+    def below(self, ceiling: float) -> LimitEstimate:
+        """The limit with its Gaussian cut to |mu_max| <= ``ceiling`` [-] (no contact
+        transmits more), and to |mu_max| >= 0 with it, so that the cut cannot push the mean
+        below nothing: the mean and std of the doubly truncated normal (Johnson, Kotz &
+        Balakrishnan 1994, ch. 13.10), the sign kept. As it is where the ceiling lies
+        beyond :data:`TRUNCATION_SIGMAS`: a sigma widened to carry how much higher the
+        peak may lie keeps its mean where the published limit is safe."""
+        m, sd = abs(self.adhesion_limit), self.adhesion_limit_std
+        floor = 0.0
+        if not sd > 0.0 or ceiling - m > TRUNCATION_SIGMAS * sd:
+            return self
+        alpha, beta = (floor - m) / sd, (ceiling - m) / sd
+        mass = _normal_cdf(beta) - _normal_cdf(alpha)
+        if mass < 1e-12:  # the whole Gaussian beyond one cut: the cut itself
+            mean, std = min(max(m, floor), ceiling), min(sd, (ceiling - floor) / math.sqrt(12.0))
+        else:
+            pa, pb = _normal_pdf(alpha), _normal_pdf(beta)
+            shift = (pa - pb) / mass
+            mean = m + sd * shift
+            std = sd * math.sqrt(max(1.0 + (alpha * pa - beta * pb) / mass - shift * shift, 0.0))
+        sign = -1.0 if self.adhesion_limit < 0 else 1.0
+        return replace(self, adhesion_limit=sign * mean, adhesion_limit_std=std)
+
+
+def _normal_pdf(x: float) -> float:
+    return math.exp(-0.5 * x * x) / math.sqrt(2.0 * math.pi) if math.isfinite(x) else 0.0
+
+
+def _normal_cdf(x: float) -> float:
+    return 0.5 * math.erfc(-x / math.sqrt(2.0))
 
 
 class LimitPropagator:

@@ -98,7 +98,7 @@ from wheel_rail_adhesion.estimation.demonstrated import (
 from wheel_rail_adhesion.estimation.extrapolation import widen_for_extrapolation
 from wheel_rail_adhesion.estimation.flagged_change import FlaggedChange, Verdict
 from wheel_rail_adhesion.estimation.limit_propagation import LimitEstimate
-from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
+from wheel_rail_adhesion.estimation.measurement import ADHESION_CEILING, AdhesionMeasurement
 
 REFUTED_SPREAD = 0.5
 """Std of the published limit per unit of the gap by which the data refuted the model's
@@ -417,7 +417,8 @@ class LimitGuard:
         if self._forgotten is not None:
             forgotten = self._forgotten.spread(limit.adhesion_limit) * scale
             spread = math.hypot(spread, forgotten)
-        return TrustedLimit(limit.scaled(scale, spread), trusted.mismatch)
+        published = limit.scaled(scale, spread).below(ADHESION_CEILING)
+        return TrustedLimit(published, trusted.mismatch)
 
 
 def _on_base_curve(m: AdhesionMeasurement, friction_scale: float) -> AdhesionMeasurement:
