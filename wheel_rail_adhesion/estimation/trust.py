@@ -72,6 +72,11 @@ A surface the data have seen move (cleaned by the sliding) may go on moving once
 rolls on and nothing shows the peak: while the creepage stays below half the model's s_opt,
 sigma grows at :data:`MOVED_DRIFT` per sqrt of the time since it was last there.
 
+No contact transmits more than :data:`~.measurement.ADHESION_CEILING`: a published limit
+whose Gaussian reaches past it within one sigma (a model re-opened on a rising branch can
+put its peak at 1.4 +- 1.3) is that Gaussian cut to the physical range
+(:meth:`~.limit_propagation.LimitEstimate.below`).
+
 With effects in the model (``analyze``'s params file) the checks run on the base curve
 the law filters fit: |mu| over the effects' friction scale then, the limit times the scale
 now (:meth:`LimitGuard.observe`); a move of the scale the rails have not shown since is
@@ -399,7 +404,7 @@ class LimitGuard:
         flagged change is judged, sigma carries the move of the falling branch across it;
         after a change flagged on the rising branch, the gap up to the bound it forgot;
         after a fall, the limit is held at the fallen peak until the data locate the new
-        one."""
+        one; the result is cut at the adhesion ceiling."""
         d = self.demonstrated
         base = lim.scaled(1.0 / friction_scale)
         aged = ageing(d)
