@@ -227,8 +227,10 @@ def test_a_falling_branch_risen_above_the_peak_leaves_the_new_peak_unlocated() -
     """Held at s = 0.3 past a bracketed peak of 0.3, the rails come to transmit 0.32 (the
     sliding cleaned the surface): the bound rises to it, but the new surface's peak lies
     at a creepage not seen since, so the limit carries UNLOCATED_SPREAD until the creepage
-    has come down past the new peak: a flat falling branch does not locate it, one that
-    falls short of the bound below the bound's creepage does."""
+    has come down past the new peak: a flat falling branch does not locate it, nor does
+    one that falls short of the bound while the creepage is still above the old peak's
+    (a cleaned surface that takes the water back as the wheel comes down falls short
+    there too); falling short below the old peak's creepage does."""
     g = _guard_past_the_peak()
     assert g.demonstrated.bracketed and not g.demonstrated.peak_unlocated
     _hold(g, 0.32)
@@ -238,9 +240,15 @@ def test_a_falling_branch_risen_above_the_peak_leaves_the_new_peak_unlocated() -
     for i, s in enumerate(np.linspace(0.3, 0.2, 25)):  # back down a flat falling branch
         g.observe(measurement(5.0 + 0.02 * i, float(s), 0.32), 1.0, False)
     assert g.demonstrated.peak_unlocated  # below the bound's creepage, as high as it
-    for i, s in enumerate(np.linspace(0.2, 0.05, 50)):  # on down, past the new peak
-        mu = 0.32 - 0.5 * max(0.15 - float(s), 0.0)
-        g.observe(measurement(5.5 + 0.02 * i, float(s), mu), 1.0, False)
+
+    def down(t0: float, creepages: np.ndarray) -> None:
+        for i, s in enumerate(creepages):
+            mu = 0.32 - 0.5 * max(0.15 - float(s), 0.0)
+            g.observe(measurement(t0 + 0.02 * i, float(s), mu), 1.0, False)
+
+    down(5.5, np.linspace(0.2, 0.02, 50))  # short of the bound, above the old peak's s
+    assert g.demonstrated.peak_unlocated
+    down(6.5, np.linspace(0.02, 0.005, 20))  # on down, past the old peak's creepage
     assert not g.demonstrated.peak_unlocated
     assert g.publish(lim).limit.adhesion_limit_std < 0.1 * 0.33
 

@@ -93,6 +93,7 @@ class DemonstratedAdhesion:
         self._short_run = 0  # revisits in a row that fell short of the bound
         self.bracketed = False  # the adhesion fell short of the bound beyond its creepage
         self._risen_beyond = False  # the bound was raised beyond a bracketed peak's creepage
+        self._risen_from_creepage = math.nan  # that bracketed peak's |s| [-]
         self.shown_at = math.nan  # when the rails last showed the bound [s]
         self.shown_speed = math.nan  # at which vehicle speed |V| [m/s]
         self.shown_heat = math.nan  # the heat state by then [W]
@@ -107,10 +108,12 @@ class DemonstratedAdhesion:
     def peak_unlocated(self) -> bool:
         """The falling branch rose above a bracketed peak (the surface improved while the
         wheel slid, e.g. cleaned), and the creepage has not come down past the new peak
-        since (below the new bound's creepage, with the rails surely short of the bound:
-        a falling branch that is flat at large sliding speeds stays as high): the new peak
-        lies at a creepage below every one seen on the new surface, higher than the bound
-        by an amount the data do not tell."""
+        since (below the new bound's creepage and the old peak's, with the rails surely
+        short of the bound: a falling branch that is flat at large sliding speeds stays
+        as high, and a cleaned surface that takes the water back as the wheel comes down
+        falls short on its falling branch too): the new peak lies at a creepage below
+        every one seen on the new surface, higher than the bound by an amount the data do
+        not tell."""
         return self._risen_beyond
 
     @property
@@ -242,7 +245,8 @@ class DemonstratedAdhesion:
         self._add_heat(m)
         self._lowest_creepage = min(self._lowest_creepage, s)
         surely_short = abs(m.adhesion) + 2.0 * DEMONSTRATION_SIGMAS * sigma < self.value
-        if s * REVISIT_BAND < self._creepage and surely_short:
+        below = min(self._creepage, self._risen_from_creepage)  # NaN-safe: min keeps a number
+        if s * REVISIT_BAND < below and surely_short:
             self._risen_beyond = False  # down past the new peak: the rails fell short of it
         if self._creepage / REVISIT_BAND <= s <= self._creepage * REVISIT_BAND:
             short = abs(m.adhesion) + DEMONSTRATION_SIGMAS * sigma
@@ -277,6 +281,8 @@ class DemonstratedAdhesion:
                 if self._rise_from is not None:
                     self._note_drift(self._rise_from, shown, m.stamp)
                 beyond = self.bracketed and self.beyond_bound(s)
+                if beyond and not self._risen_beyond:
+                    self._risen_from_creepage = self._creepage
                 self._risen_beyond = self._risen_beyond or beyond
                 self.value, self.sigma, self._creepage = shown, shown_sigma, s
                 self.bracketed = False
