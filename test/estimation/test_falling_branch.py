@@ -1,4 +1,5 @@
-"""The falling branch's record: references at a creepage no smaller, once old enough."""
+"""The falling branch's record: references at a creepage no smaller, and ceilings at a
+creepage no larger, once old enough."""
 
 from __future__ import annotations
 
@@ -30,3 +31,14 @@ def test_the_reference_is_the_highest_at_a_creepage_no_smaller() -> None:
     assert branch.reference(0.5, later) is None
     within_a_bin = branch.reference(0.1 * 1.005, later)  # the same bin as s = 0.1
     assert within_a_bin is not None and within_a_bin.lower == 0.30
+
+
+def test_the_ceiling_is_the_lowest_upper_bound_at_a_creepage_no_larger() -> None:
+    """Upper bounds at s = 0.1 (0.32), 0.2 (0.27), 0.3 (0.22): at s = 0.25 a stationary
+    branch transmits no more than at 0.2; below every creepage recorded nothing caps it."""
+    branch = FallingBranch()
+    for i, (s, upper) in enumerate(((0.1, 0.32), (0.2, 0.27), (0.3, 0.22))):
+        branch.record(s, float(i), upper - 0.02, 1.0, 0.0, 0.0, upper)
+    assert branch.ceiling(0.25, 1.0 + 0.5 * FALLING_AGE) == 0.32  # 0.2 not yet of age
+    assert branch.ceiling(0.25, 10.0) == 0.27
+    assert branch.ceiling(0.05, 10.0) == float("inf")

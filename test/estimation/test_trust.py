@@ -99,6 +99,22 @@ def test_a_falling_branch_that_rises_again_lifts_the_bracketed_peak() -> None:
             assert after.adhesion_limit == before.adhesion_limit
 
 
+def test_a_falling_branch_higher_on_the_way_back_down_lifts_the_bracketed_peak() -> None:
+    """Swept up past the peak to s = 0.3 and back down to 0.2: a branch 15 % higher than
+    it was at the same creepages on the way up (cleaned while the wheel slid) lifts the
+    peak by as much, less the readings' 2-sigma edges; the same branch again changes
+    nothing (a stationary branch is higher at a smaller creepage, which alone is no
+    rise)."""
+    for rise in (1.15, 1.0):
+        d = DemonstratedAdhesion(LOAD)
+        _sweep(d, np.linspace(0.001, 0.3, 200))
+        assert d.bracketed and d.recovery == 1.0
+        for i, s in enumerate(np.linspace(0.3, 0.2, 50)):
+            d.add(measurement(10.0 + 0.02 * i, float(s), rise * _curve(float(s))))
+        assert d.bracketed
+        assert rise - 0.04 <= d.recovery <= rise
+
+
 def test_a_creepage_scattered_by_noise_has_not_been_beyond_where_it_is_held() -> None:
     """Slip control at s = 0.008 with sigma_s = 0.001: single readings reach 0.011, past
     a model s_opt of 0.0105, but the creepage surely reached stays below it, so the limit

@@ -159,15 +159,30 @@ class DemonstratedAdhesion:
         at the peak and beyond alike, as in :meth:`_track_recovery`); when they reach it,
         it is as it was then. Either way the surface is known as well as it was at the
         reference: the decline composes with the reference's, and the bracket's age is
-        the reference's."""
+        the reference's. When their |mu| - 2 sigma all lie above the lowest |mu| + 2 sigma
+        the branch showed at a creepage no larger, the surface has risen by that ratio
+        (:attr:`recovery`): on the way back down a stationary branch is higher at the
+        smaller creepage, never above what it showed there, so a revisit shows a cleaning
+        that the branch's lowest point alone (:meth:`_track_recovery`) cannot."""
         ref = self._falling.reference(s, stamp)
         if ref is not None and len(self._recent) == DEMONSTRATION_RUN:
             upper = max(lo + 2.0 * DEMONSTRATION_SIGMAS * sd for lo, sd in self._recent)
             self.decline = ref.decline * min(upper / ref.lower, 1.0)
             self.shown_at = max(self.shown_at, stamp - ref.age)
             self.shown_heat = max(self.shown_heat, self.heat - ref.heat_rise)
+        if len(self._recent) == DEMONSTRATION_RUN:  # a revisit surely above the branch
+            risen = min(self._recent)[0] / self._falling.ceiling(s, stamp)
+            if risen > 1.0 + RECOVERY_MIN:
+                self.recovery = max(self.recovery, risen)
+        lower, sigma = self._recent[-1]
         self._falling.record(
-            s, stamp, self._recent[-1][0], self.decline, self.age_at(stamp), self.heat_rise()
+            s,
+            stamp,
+            lower,
+            self.decline,
+            self.age_at(stamp),
+            self.heat_rise(),
+            lower + 2.0 * DEMONSTRATION_SIGMAS * sigma,
         )
 
     def age_at(self, stamp: float) -> float:

@@ -58,18 +58,14 @@ class FallingBranch:
         self._decline = np.ones(_BINS)
         self._age = np.zeros(_BINS)
         self._heat_rise = np.zeros(_BINS)
-        self._maturing: deque[tuple[float, int, float, float, float, float]] = deque()
+        self._upper = np.full(_BINS, math.inf)
+        self._maturing: deque[tuple[float, int, float, float, float, float, float]] = deque()
 
     def reference(self, s: float, stamp: float) -> Reference | None:
         """The reference for a reading at |s| = ``s`` [-] at ``stamp`` [s]: the highest
         lower bound at a creepage no smaller among the readings at least
         :data:`FALLING_AGE` old, None if there is none."""
-        maturing = self._maturing
-        while maturing and maturing[0][0] <= stamp - FALLING_AGE:
-            _, k, lower, decline, age, heat_rise = maturing.popleft()
-            if lower > self._lower[k]:
-                self._lower[k], self._decline[k] = lower, decline
-                self._age[k], self._heat_rise[k] = age, heat_rise
+        self._mature(stamp)
         k = _bin(s)
         best = k + int(np.argmax(self._lower[k:]))
         if not self._lower[best] > 0.0:
@@ -81,6 +77,23 @@ class FallingBranch:
             float(self._heat_rise[best]),
         )
 
+    def ceiling(self, s: float, stamp: float) -> float:
+        """The lowest earlier upper bound |mu| + 2 sigma [-] at a creepage no larger than
+        ``s`` [-] among the readings at least :data:`FALLING_AGE` old at ``stamp`` [s]
+        (inf if there is none): a stationary falling branch transmits no more at ``s``."""
+        self._mature(stamp)
+        return float(np.min(self._upper[: _bin(s) + 1]))
+
+    def _mature(self, stamp: float) -> None:
+        """Take the readings that have come of age into the record."""
+        maturing = self._maturing
+        while maturing and maturing[0][0] <= stamp - FALLING_AGE:
+            _, k, lower, decline, age, heat_rise, upper = maturing.popleft()
+            if lower > self._lower[k]:
+                self._lower[k], self._decline[k] = lower, decline
+                self._age[k], self._heat_rise[k] = age, heat_rise
+            self._upper[k] = min(self._upper[k], upper)
+
     def record(
         self,
         s: float,
@@ -89,8 +102,9 @@ class FallingBranch:
         decline: float,
         age: float,
         heat_rise: float,
+        upper: float = math.inf,
     ) -> None:
-        """Keep a reading at |s| = ``s`` [-] and ``stamp`` [s]: its ``lower`` bound [-],
-        and the ``decline`` [-], bracket ``age`` [s] and ``heat_rise`` [W] the surface was
-        known by then."""
-        self._maturing.append((stamp, _bin(s), lower, decline, age, heat_rise))
+        """Keep a reading at |s| = ``s`` [-] and ``stamp`` [s]: its ``lower`` and
+        ``upper`` bounds [-], and the ``decline`` [-], bracket ``age`` [s] and
+        ``heat_rise`` [W] the surface was known by then."""
+        self._maturing.append((stamp, _bin(s), lower, decline, age, heat_rise, upper))
