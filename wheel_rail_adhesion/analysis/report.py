@@ -18,7 +18,7 @@ from __future__ import annotations
 import csv
 import json
 from collections.abc import Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -70,10 +70,12 @@ def run_analysis(
     """Analyse recording ``bag`` and write the report files into ``out_dir`` (replacing
     only what this tool wrote there: :func:`~wheel_rail_adhesion.output_paths.claim_outputs`).
 
-    ``workers``: the pool that scores a round's candidates side by side, runs the online
-    filter before and after (with a truth.csv) and draws the plots (its start under way:
+    ``workers``: the pool that scores a round's candidates side by side and draws the
+    plots (its start under way:
     :func:`~wheel_rail_adhesion.analysis.workers.start_workers`), the caller's to shut
-    down. None starts one once the inputs are known good, shut down here at the end."""
+    down. None starts one once the inputs are known good, shut down here at the end. With
+    a truth.csv the online filter runs here, before and after, in the time this process
+    would wait for the workers: while they import, and while they draw the plots."""
     recording = open_recording(bag)
     rig, config = load_configuration(Path(bag), params, law)  # as the node and replay do
     claim_outputs(out_dir, REPORT_FILES, inputs=(bag, params))
@@ -84,20 +86,22 @@ def run_analysis(
     try:
         samples = list(recording.samples())
         truth = truth_beside(bag)
-        before = pool.submit(limit_figures, samples, rig, config, truth) if truth else None
+        # the online filter before here while the workers import (the first fit waits
+        # for them), and after while they draw the plots
+        before = limit_figures(samples, rig, config, truth) if truth else None
         analysis = analyze_samples(samples, rig, law=law, config=config, executor=pool)
         values = rig.to_params() | config.to_params()
         write_report(analysis, out_dir, params=values, truth=truth)
-        after = None
+        drawn = draw_plots(analysis, out_dir, executor=pool)
         if before is not None and truth is not None:
             model = EstimatorConfig.from_params(load_params_file(Path(out_dir) / "model.yaml"))
-            after = pool.submit(limit_figures, samples, rig, model, truth)
-        write_plots(analysis, out_dir, executor=pool)
-        if before is not None and after is not None:
+            after = limit_figures(samples, rig, model, truth)
             report_path = Path(out_dir) / "report.json"
             report = json.loads(report_path.read_text())
-            report["limit_before"], report["limit_after"] = before.result(), after.result()
+            report["limit_before"], report["limit_after"] = before, after
             report_path.write_text(json.dumps(report, indent=2) + "\n")
+        for figure in drawn:
+            figure.result()
     finally:
         if workers is None:
             pool.shutdown(cancel_futures=True)
@@ -193,16 +197,22 @@ def write_plots(analysis: Analysis, out_dir: Path, executor: Executor | None = N
     """residuals.png (residuals against each candidate's driver, before and after) and
     curves.png (the adhesion-creepage curves), drawn side by side on ``executor`` (None:
     here, one after the other)."""
+    for figure in draw_plots(analysis, out_dir, executor):
+        figure.result()
+
+
+def draw_plots(
+    analysis: Analysis, out_dir: Path, executor: Executor | None = None
+) -> list[Future[None]]:
+    """:func:`write_plots` under way: the two figures' futures, done once written."""
     series, before, after = _predictions(analysis)
     out_dir = Path(out_dir)
-    drawn = [
+    return [
         submit(executor, _plot_residuals, out_dir / "residuals.png", analysis, series),
         submit(
             executor, _plot_curves, out_dir / "curves.png", analysis.effects, series, before, after
         ),
     ]
-    for figure in drawn:
-        figure.result()
 
 
 def all_parameters(analysis: Analysis, series: MeasuredSeries) -> dict[str, float]:

@@ -1,7 +1,7 @@
 """The worker processes of an analysis, their start begun before the analysis is imported.
 
-An analysis scores a round's candidate effects side by side, runs the online filter before
-and after, and draws its plots on worker processes. Each worker needs the fits, the
+An analysis scores a round's candidate effects side by side and draws its plots on worker
+processes. Each worker needs the fits, the
 estimator and their libraries (~1 s of imports). Spawned one by one, every worker would
 import them anew while the main process imports them too, on a machine of two cores.
 So the workers are forked from a forkserver that imports them once
