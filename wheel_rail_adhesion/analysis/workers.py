@@ -1,12 +1,11 @@
 """The worker processes of an analysis, their start begun before the analysis is imported.
 
 An analysis scores a round's candidate effects side by side and draws its plots on worker
-processes. Each worker needs the fits, the
-estimator and their libraries (~1 s of imports). Spawned one by one, every worker would
-import them anew while the main process imports them too, on a machine of two cores.
-So the workers are forked from a forkserver that imports them once
-(:func:`multiprocessing.set_forkserver_preload`), started the moment the command starts,
-while the main process imports the same modules side by side.
+processes. Each worker needs the fits, the estimator and their libraries (~1 s of
+imports). Spawned one by one, every worker would import them anew while the main process
+imports them too, on a machine of two cores. So the workers are forked from a forkserver
+that imports them once (:func:`multiprocessing.set_forkserver_preload`), started the
+moment the command starts, while the main process imports the same modules side by side.
 
 Forked from the server, not from the main process: the main process runs threads (the
 pool's own, numba's), and a fork of a process whose threads hold a lock can deadlock; the

@@ -260,7 +260,7 @@ class DemonstratedAdhesion:
         self._add_heat(m)
         self._lowest_creepage = min(self._lowest_creepage, s)
         surely_short = abs(m.adhesion) + 2.0 * DEMONSTRATION_SIGMAS * sigma < self.value
-        below = min(self._creepage, self._risen_from_creepage)  # NaN-safe: min keeps a number
+        below = min(self._creepage, self._risen_from_creepage)  # min(x, nan) is x
         if s * REVISIT_BAND < below and surely_short:
             self._risen_beyond = False  # down past the new peak: the rails fell short of it
         if self._creepage / REVISIT_BAND <= s <= self._creepage * REVISIT_BAND:

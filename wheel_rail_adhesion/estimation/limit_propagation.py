@@ -75,11 +75,10 @@ class LimitEstimate:
         """The limit with its Gaussian cut to |mu_max| <= ``ceiling`` [-] (no contact
         transmits more), and to |mu_max| >= 0 with it, so that the cut cannot push the mean
         below nothing: the mean and std of the doubly truncated normal (Johnson, Kotz &
-        Balakrishnan 1994, ch. 13.10), the sign kept. As it is where the ceiling lies
-        beyond :data:`TRUNCATION_SIGMAS`: a sigma widened to carry how much higher the
-        peak may lie keeps its mean where the published limit is safe."""
+        Balakrishnan 1994, ch. 13.10), the sign kept. Unchanged where the ceiling lies
+        more than :data:`TRUNCATION_SIGMAS` sigmas above the mean."""
         m, sd = abs(self.adhesion_limit), self.adhesion_limit_std
-        floor = 0.0
+        floor = 0.0  # [-]
         if not sd > 0.0 or ceiling - m > TRUNCATION_SIGMAS * sd:
             return self
         alpha, beta = (floor - m) / sd, (ceiling - m) / sd
