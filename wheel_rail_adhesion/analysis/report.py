@@ -93,7 +93,7 @@ def run_analysis(
         values = rig.to_params() | config.to_params()
         write_report(analysis, out_dir, params=values, truth=truth)
         drawn = draw_plots(analysis, out_dir, executor=pool)
-        if before is not None and truth is not None:
+        if truth is not None:
             model = EstimatorConfig.from_params(load_params_file(Path(out_dir) / "model.yaml"))
             after = limit_figures(samples, rig, model, truth)
             report_path = Path(out_dir) / "report.json"
@@ -145,7 +145,7 @@ def write_report(
     analysis: Analysis, out_dir: Path, *, params: dict[str, Any], truth: Truth | None = None
 ) -> None:
     """Write report.json, residuals.csv, model.yaml and report.md (the plots:
-    :func:`write_plots`)."""
+    :func:`draw_plots`)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     series, before, after = _predictions(analysis)
@@ -193,18 +193,12 @@ def write_report(
     _write_markdown(out_dir / "report.md", report)
 
 
-def write_plots(analysis: Analysis, out_dir: Path, executor: Executor | None = None) -> None:
-    """residuals.png (residuals against each candidate's driver, before and after) and
-    curves.png (the adhesion-creepage curves), drawn side by side on ``executor`` (None:
-    here, one after the other)."""
-    for figure in draw_plots(analysis, out_dir, executor):
-        figure.result()
-
-
 def draw_plots(
     analysis: Analysis, out_dir: Path, executor: Executor | None = None
 ) -> list[Future[None]]:
-    """:func:`write_plots` under way: the two figures' futures, done once written."""
+    """residuals.png (residuals against each candidate's driver, before and after) and
+    curves.png (the adhesion-creepage curves), drawn side by side on ``executor`` (None:
+    here, one after the other): their futures, done once written."""
     series, before, after = _predictions(analysis)
     out_dir = Path(out_dir)
     return [

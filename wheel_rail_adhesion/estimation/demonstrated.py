@@ -150,7 +150,7 @@ class DemonstratedAdhesion:
         if self.bracketed:
             self.recovery = max(self.recovery, factor)
 
-    def _track_decline(self, s: float, stamp: float) -> None:
+    def _track_falling_branch(self, s: float, stamp: float) -> None:
         """While bracketed: whether the falling branch is as high as it was
         (:mod:`~wheel_rail_adhesion.estimation.falling_branch`). When the last
         :data:`DEMONSTRATION_RUN` measurements' |mu| + 2 sigma all fall short of the
@@ -287,7 +287,7 @@ class DemonstratedAdhesion:
         self._recent.append((abs(m.adhesion) - DEMONSTRATION_SIGMAS * sigma, sigma))
         if self.bracketed and self.beyond_bound(s):
             self._track_recovery(s, abs(m.adhesion), sigma)
-            self._track_decline(s, m.stamp)
+            self._track_falling_branch(s, m.stamp)
         if len(self._recent) == DEMONSTRATION_RUN:
             shown, shown_sigma = min(self._recent)
             if shown > self.value:

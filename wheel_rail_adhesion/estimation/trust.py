@@ -121,12 +121,12 @@ the drift (the decline and the recovery); over creepages seen for the first time
 does. On the matrix's sweeps 2 % lifted the thermal sweeps' coverage (T25 80 -> 90 %) and
 three more sweeps failed the sharpness bound; 5 % put the clean sweeps' sigma at ~10 %.
 Beside the speed spread (:data:`~.demonstrated.SPEED_SENSITIVITY`), which carries a
-braking test's change of speed, and a spread for the heating, 0.9 %, chosen on the matrix's
-tune part with the heating as a work spread of 0.6 %/m: the clean 80 km/h sweeps' sigma
-within the sharpness bound (T00 5.0 %, T51 4.7 % of the limit; 5.6 and 5.1 % with 1.1 %),
-the thermal sweep T25 at 93.6 % coverage, the WSP cycling run T16 97.9 %; accept part: A36
-96.4 %, A17 95.7 %, no run below 90 %. With the heat spread (:data:`HEAT_SPREAD`) in that
-place, T00 is at 5.6 % and T51 at 5.1 %."""
+braking test's change of speed, and the heat spread (:data:`HEAT_SPREAD`): 0.9 %, chosen on
+the matrix's tune part against 1.1 % with the heating carried as 0.6 % per m of frictional
+work per unit load: the clean 80 km/h sweeps' sigma within the sharpness bound (T00 5.0 %,
+T51 4.7 % of the limit; 5.6 and 5.1 % with 1.1 %), the thermal sweep T25 at 93.6 %
+coverage, the WSP cycling run T16 97.9 %; accept part: A36 96.4 %, A17 95.7 %, no run below
+90 %. With the heat spread, T00 is at 5.6 % and T51 at 5.1 %."""
 HEAT_SPREAD = 7e-7
 """Relative std a bracketed peak gains per watt the contact's heat state has risen since
 the rails last showed it [1/W]
