@@ -52,6 +52,21 @@ def test_demonstrated_adhesion_restarts_at_another_speed_and_when_not_transmitte
     assert d.value == 0.0  # the band: starts again
 
 
+def test_the_rising_branch_below_the_bound_does_not_restart_it() -> None:
+    """A slip controller backing off below the bound's creepage sees the rising branch
+    transmit less by its slope; only a shortfall from the bound's creepage on restarts."""
+    d = DemonstratedAdhesion(LOAD)
+    for i in range(5):
+        d.add(measurement(0.02 * i, 0.0035, 0.17))
+    held = d.value
+    for i in range(10):  # down to s = 0.0028 (within the revisit band), 20 % lower
+        d.add(measurement(0.2 + 0.02 * i, 0.0035 - 0.00007 * i, 0.17 - 0.0035 * i))
+    assert d.value == held
+    for i in range(5):  # back at the bound's creepage, 10 % short: no longer transmitted
+        d.add(measurement(0.5 + 0.02 * i, 0.0035, 0.153))
+    assert d.value == pytest.approx(0.153 - 2 * SIGMA_MU)
+
+
 def _held(d: DemonstratedAdhesion, s: float, mu: float, t0: float, duration: float) -> None:
     """``d`` fed mu at creepage s every 5 ms for ``duration`` s from ``t0``."""
     for i in range(round(duration / 0.005)):
