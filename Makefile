@@ -159,6 +159,14 @@ EVALUATE_ARGS ?= --part all --subset full --workers 2
 evaluate: $(RUNTIME_STAMP)
 	$(VENV)/bin/wheel-rail-adhesion evaluate --out out/evaluate $(EVALUATE_ARGS) --no-progress
 
+# make evaluate-twins: the same with each run's information floor (--twins: the error no
+# estimator can avoid on the run or a surface its readings cannot tell from it; runs
+# without effects, ~4 min on 2 cores with the simulations cached) into out/evaluate-twins.
+.PHONY: evaluate-twins
+evaluate-twins: $(RUNTIME_STAMP)
+	$(VENV)/bin/wheel-rail-adhesion evaluate --out out/evaluate-twins \
+	  --cache out/evaluate/simulations $(EVALUATE_ARGS) --twins --no-progress
+
 # make wsp-demo: issue 16's closed-loop wheel-slide-protection demo (3 scenarios x 3
 # controllers, a few minutes) into out/wsp_demo: controllers.json and controllers.png, the
 # table and the acceptance check printed; exit status 1 when the acceptance is missed.

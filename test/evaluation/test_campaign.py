@@ -81,6 +81,28 @@ def test_the_command_is_registered_and_refuses_an_empty_selection(
     assert "--workers must be >= 1" in capsys.readouterr().err
 
 
+def test_twins_add_the_floors_to_the_row_the_table_and_the_summary(tmp_path: Path) -> None:
+    """``--twins`` on a run without effects: the floors in matrix.csv (0 on a WSP cycling
+    past the peak, which the readings identify), their columns in matrix.md, their line in
+    summary.md; the plain outputs carry none of it."""
+    argv = ["evaluate", "--out", str(tmp_path), "--filter", "T22-", "--workers", "1"]
+    assert main([*argv, "--twins", "--no-progress"]) == 0
+    with (tmp_path / "matrix.csv").open() as f:
+        (row,) = list(csv.DictReader(f))
+    assert float(row["information_floor"]) < 0.01 and float(row["sigma_floor"]) < 0.01
+    assert "| floor |" in (tmp_path / "matrix.md").read_text()
+    assert "Information floor (twins searched on 1 runs" in (tmp_path / "summary.md").read_text()
+
+
+def test_without_twins_no_floor_is_reported(
+    outputs: tuple[list[dict[str, object]], Path],
+) -> None:
+    rows, out = outputs
+    assert all(math.isnan(float(r["information_floor"])) for r in rows)  # type: ignore[arg-type]
+    assert "floor" not in (out / "matrix.md").read_text().split("| scenario |")[1]
+    assert "Information floor" not in (out / "summary.md").read_text()
+
+
 def test_summary_lines(outputs: tuple[list[dict[str, object]], Path]) -> None:
     from wheel_rail_adhesion.evaluation.campaign import EvaluationResult
 
@@ -102,7 +124,9 @@ def test_dask_gives_the_local_rows(tmp_path: Path) -> None:
         )
     assert runner.startswith("dask, scheduler")
 
+    timings = ("simulate_s", "estimate_s", "twins_s")
+
     def figures(row: dict[str, object]) -> dict[str, object]:  # NaN compares as text
-        return {k: repr(v) for k, v in row.items() if k not in ("simulate_s", "estimate_s")}
+        return {k: repr(v) for k, v in row.items() if k not in timings}
 
     assert [figures(r) for r in remote] == [figures(r) for r in local]

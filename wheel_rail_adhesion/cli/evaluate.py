@@ -1,5 +1,6 @@
 """``wheel-rail-adhesion evaluate --out DIR [--part tune|accept|all] [--subset small|full]
-[--workers N] [--scheduler ADDRESS] [--filter SUBSTRING] [--cache DIR] [--no-progress]``:
+[--workers N] [--scheduler ADDRESS] [--filter SUBSTRING] [--cache DIR] [--twins]
+[--no-progress]``:
 the scenario matrix of simulated rig tests through the default estimator
 (:mod:`wheel_rail_adhesion.evaluation`)."""
 
@@ -62,6 +63,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="simulation cache (default: DIR/simulations of --out)",
     )
+    parser.add_argument(
+        "--twins",
+        action="store_true",
+        help="also each run's information floor: the error no estimator can avoid on the run "
+        "or a twin surface its readings cannot tell from it (runs without effects; slow)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -78,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         cache_dir=args.cache,
         progress=not args.no_progress,
+        twins=args.twins,
     )
     print(format_summary(result))
     return 0

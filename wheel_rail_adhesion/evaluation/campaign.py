@@ -48,8 +48,10 @@ def run_matrix(
     scheduler: str | None = None,
     cache_dir: Path | None = None,
     progress: bool = True,
+    twins: bool = False,
 ) -> tuple[list[dict[str, Any]], str]:
-    """The rows of ``scenarios`` (in their order) and the runner's description."""
+    """The rows of ``scenarios`` (in their order) and the runner's description; ``twins``:
+    with each run's information floor (:func:`~.execute.run_scenario`)."""
     from tqdm import tqdm
 
     from wheel_rail_adhesion.tuning.runners import (
@@ -62,8 +64,8 @@ def run_matrix(
     address = scheduler_address(scheduler)
     runner: LocalRunner | DaskRunner = DaskRunner(address) if address else LocalRunner(workers)
     cache = None if cache_dir is None else str(cache_dir)
-    arguments = [(s, cache) for s in scenarios]
-    code = code_digest()[:16]
+    arguments = [(s, cache, None, twins) for s in scenarios]
+    code = code_digest()[:16] + ("-twins" if twins else "")
     keys = [f"evaluate-{s.name}-{simulation_key(s)[:16]}-{code}" for s in scenarios]
     rows: list[dict[str, Any] | None] = [None] * len(scenarios)
     with (
@@ -93,8 +95,10 @@ def evaluate(
     scheduler: str | None = None,
     cache_dir: Path | None = None,
     progress: bool = True,
+    twins: bool = False,
 ) -> EvaluationResult:
-    """Select, run and report the matrix into ``out``; UsageError when nothing matches."""
+    """Select, run and report the matrix into ``out``; UsageError when nothing matches.
+    ``twins``: with each run's information floor (slow: ~2-20 s a run)."""
     scenarios = select(part, subset, contains)
     if not scenarios:
         raise UsageError(f"no scenario of part {part!r}, subset {subset!r} contains {contains!r}")
@@ -105,6 +109,7 @@ def evaluate(
         scheduler=scheduler,
         cache_dir=out / CACHE_NAME if cache_dir is None else cache_dir,
         progress=progress,
+        twins=twins,
     )
     title = f"Scenario matrix: part {part}, {subset} subset" + (
         f", names containing {contains!r}" if contains else ""

@@ -32,6 +32,7 @@ from wheel_rail_adhesion.evaluation.matrix import MatrixScenario
 from wheel_rail_adhesion.evaluation.metrics import (
     EXCITATION_FRACTION,
     RunMetrics,
+    excitation,
     score_run,
     verdict,
 )
@@ -102,14 +103,21 @@ def default_estimator(scenario: MatrixScenario) -> Any:
 
 
 def run_scenario(
-    scenario: MatrixScenario, cache_dir: str | None = None, estimator: Any = None
+    scenario: MatrixScenario,
+    cache_dir: str | None = None,
+    estimator: Any = None,
+    twins: bool = False,
 ) -> dict[str, Any]:
     """Run and score one scenario; a JSON-ready row: the scenario's settings, the
     :class:`~wheel_rail_adhesion.evaluation.metrics.RunMetrics`, the verdict and timings.
 
     ``estimator``: an object with the estimator's ``add``/``flush`` (default: the default
-    AdhesionEstimator) - the tests score known estimators through the same path. A plain
-    top-level function of picklable arguments, for the process pool and Dask.
+    AdhesionEstimator) - the tests score known estimators through the same path.
+    ``twins``: also ``information_floor`` and ``sigma_floor``, the medians over the scored
+    estimates of the error no estimator can avoid on the run or a twin of its surface, and
+    of the smallest sigma that holds both (:func:`information_floors`; runs without
+    effects, NaN otherwise and without ``twins``). A plain top-level function of
+    picklable arguments, for the process pool and Dask.
     """
     from wheel_rail_adhesion.estimation.outputs import AdhesionEstimate
 
@@ -126,6 +134,10 @@ def run_scenario(
     changes = () if scenario.change_time is None else (clock + scenario.change_time,)
     metrics = score_estimates(estimates, truth, changes, scenario.excitation_fraction)
     judged = verdict(metrics, clean=scenario.clean)
+    floor = sigma_floor = float("nan")
+    if twins and not scenario.effects:
+        floor, sigma_floor = information_floors(scenario, samples, truth, estimates)
+    floored_at = time.perf_counter()
     return {
         "name": scenario.name,
         "part": scenario.part,
@@ -145,9 +157,39 @@ def run_scenario(
         "pass_sharp": judged.sharp,
         "passed": judged.passed,
         "failures": " ".join(judged.failures),
+        "information_floor": floor,
+        "sigma_floor": sigma_floor,
         "simulate_s": round(simulated_at - started, 3),
         "estimate_s": round(estimated_at - simulated_at, 3),
+        "twins_s": round(floored_at - estimated_at, 3),
     }
+
+
+def information_floors(
+    scenario: MatrixScenario,
+    samples: list[Sample],
+    truth: dict[str, np.ndarray],
+    estimates: list[Any],
+) -> tuple[float, float]:
+    """Medians over the scored estimates (:func:`~.metrics.excitation`) of the error no
+    estimator can avoid on the run or a twin of its surface, and of the smallest sigma
+    that holds the run's and its extreme twins' peaks [-, of the limit]
+    (:func:`~wheel_rail_adhesion.evaluation.twins.run_floor`, on the default estimator's
+    own readings); NaN without a scored estimate."""
+    from wheel_rail_adhesion.evaluation.twins import run_floor
+
+    stamps = np.array([e.stamp for e in estimates], dtype=float)
+    excited = excitation(
+        np.interp(stamps, truth["t"], truth["s"]),
+        np.interp(stamps, truth["t"], truth["s_opt"]),
+        scenario.excitation_fraction,
+    )
+    if not excited.any():
+        return float("nan"), float("nan")
+    axle = scenario.config().rig.axles[0]
+    readings = list(default_estimator(scenario).measurements(samples, axle))
+    floors = run_floor(scenario, readings, truth, stamps, float(stamps[np.argmax(excited)]))
+    return float(np.median(floors.error[excited])), float(np.median(floors.sigma[excited]))
 
 
 def score_estimates(

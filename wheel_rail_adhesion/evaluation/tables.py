@@ -93,16 +93,38 @@ COLUMNS = (
 )
 
 
+FLOOR_COLUMNS = ("floor", "σ floor")
+"""Columns of the information floor and the sigma floor, in the table when the matrix ran
+with twins."""
+
+
+def _floor(row: Row) -> float:
+    return float(row.get("information_floor", math.nan))
+
+
+def _sigma_floor(row: Row) -> float:
+    return float(row.get("sigma_floor", math.nan))
+
+
+def _has_floor(rows: Sequence[Row]) -> bool:
+    return any(math.isfinite(_floor(r)) for r in rows)
+
+
 def table_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -> str:
-    """The per-scenario table with the acceptance in its header."""
+    """The per-scenario table with the acceptance in its header (and the information
+    floor beside the error where twins were searched)."""
+    floors = _has_floor(rows)
+    columns: tuple[str, ...] = COLUMNS
+    if floors:  # each floor beside the figure it bounds: the error's, the sigma's
+        columns = (*COLUMNS[:3], FLOOR_COLUMNS[0], *COLUMNS[3:7], FLOOR_COLUMNS[1], *COLUMNS[7:])
     lines = [
         f"# {title}",
         "",
         *([provenance, ""] if provenance else []),
-        _acceptance_text(),
+        _acceptance_text() + (" " + _floor_text() if floors else ""),
         "",
-        "| " + " | ".join(COLUMNS) + " |",
-        "|" + "---|" * len(COLUMNS),
+        "| " + " | ".join(columns) + " |",
+        "|" + "---|" * len(columns),
     ]
     for r in rows:
         verdict = "pass" if r["passed"] else f"**fail**: {r['failures']}"
@@ -113,10 +135,12 @@ def table_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -> 
                     f"`{r['name']}`",
                     "yes" if r["clean"] else "",
                     _pct(r["median_error"]),
+                    *((_pct(_floor(r)),) if floors else ()),
                     _pct(r["coverage"], 0),
                     _pct(r["overclaimed"]),
                     _pct(r["refuted"]),
                     _pct(r["sharpness"]),
+                    *((_pct(_sigma_floor(r)),) if floors else ()),
                     _num(r["z_spread"]),
                     _follow(r["follow_time"]),
                     str(r["surface_changes_flagged"]),
@@ -141,6 +165,35 @@ def _acceptance_text() -> str:
         f"there asks more than the rails have; a calibrated sigma: {GAUSSIAN_OVERCLAIM:.1%}). "
         "Follow: time after a surface change until the limit stays within 5 % of the new "
         "truth; changes flagged: surface changes the estimator reported."
+    )
+
+
+def _floor_text() -> str:
+    return (
+        "Floor: the median over the scored estimates of the error no estimator can avoid on "
+        "the run or a twin, a surface its readings cannot tell from the run's (chi² within "
+        "1 where the readings fall); σ floor: the smallest σ/limit whose ±2σ holds the "
+        "run's peak and its extreme twins'; '-' for runs with effects (not searched)."
+    )
+
+
+def _floor_line(rows: Sequence[Row]) -> str:
+    """Which failures of the error target the readings themselves force (information
+    floor above the target) and which the estimator leaves."""
+    searched = [r for r in rows if math.isfinite(_floor(r))]
+    forced = [r for r in searched if _floor(r) > MEDIAN_ERROR_MAX]
+    missed = [r for r in searched if r["median_error"] > MEDIAN_ERROR_MAX]
+    left = [r for r in missed if _floor(r) <= MEDIAN_ERROR_MAX]
+    names = ", ".join(f"`{r['name'].split('-')[0]}` {_pct(_floor(r))}" for r in forced)
+    wide = [r for r in searched if _sigma_floor(r) > SHARPNESS_MAX]
+    wide_names = ", ".join(f"`{r['name'].split('-')[0]}` {_pct(_sigma_floor(r))}" for r in wide)
+    return (
+        f"Information floor (twins searched on {len(searched)} runs without effects): "
+        f"{len(forced)} runs where no estimator can be sure of the {MEDIAN_ERROR_MAX:.0%} "
+        f"error target ({names or 'none'}); of the {len(missed)} of these runs missing it, "
+        f"{len(left)} miss it with a floor below the target (the estimator's share). "
+        f"Runs whose twins no ±2σ band within the {SHARPNESS_MAX:.0%} sharpness bound "
+        f"holds: {len(wide)} ({wide_names or 'none'})."
     )
 
 
@@ -216,6 +269,8 @@ def summary_markdown(rows: Sequence[Row], *, title: str, provenance: str = "") -
             "Failed criteria: " + ", ".join(f"{k} {v}" for k, v in sorted(reasons.items())) + "."
         )
     lines.append(_overclaim_line(rows))
+    if _has_floor(rows):
+        lines.append(_floor_line(rows))
     return "\n".join(lines) + "\n"
 
 
