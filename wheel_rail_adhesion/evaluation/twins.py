@@ -61,8 +61,8 @@ IDENTIFIED = 1e-3
 """Twin range (relative, either side) below which the peak counts as identified [-]: later
 checkpoints have more readings and cannot widen it, so they are not searched."""
 SETTLED = 5e-3
-"""Relative distance of the true limit from its final value within which a new surface
-has settled after a change [-] (the layer between the surfaces is gone)."""
+"""Relative distance of the true limit from its median after a change within which the
+new surface has settled [-] (the layer between the surfaces is gone)."""
 MAX_READINGS = 300
 """Readings the chi^2 sums over at most [-]: beyond, every k-th carries the weights of the
 k it stands for (the creepage moves smoothly between readings 20 ms apart)."""
