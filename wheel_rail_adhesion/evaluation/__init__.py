@@ -7,9 +7,11 @@ Modules:
     metrics: the scores of one run against the truth.
     tables: the outputs (matrix.csv, matrix.md, summary.md, matrix.png).
     campaign: the whole matrix run and written.
+    twins: what a run's readings cannot tell, the error no estimator can avoid.
 
-May import: numpy, matplotlib, tqdm; :mod:`~wheel_rail_adhesion.sim`,
-:mod:`~wheel_rail_adhesion.estimation`, :mod:`~wheel_rail_adhesion.config`,
+May import: numpy, scipy, matplotlib, tqdm; :mod:`~wheel_rail_adhesion.sim`,
+:mod:`~wheel_rail_adhesion.estimation`, :mod:`~wheel_rail_adhesion.physics`,
+:mod:`~wheel_rail_adhesion.config`,
 :mod:`~wheel_rail_adhesion.tuning` (its runners), the top-level modules.
 """
 
@@ -19,4 +21,5 @@ __all__ = [
     "matrix",
     "metrics",
     "tables",
+    "twins",
 ]

@@ -236,7 +236,10 @@ def run_floor(
     """The floors at each estimate stamp of a run without effects (NaN before
     ``scored_from`` [s], 0 between a change and the new surface's settling): those of the
     twins seen by the readings of the stamp's surface up to the next checkpoint (every
-    :data:`CHECKPOINT_INTERVAL` from ``scored_from``, and the segment's end)."""
+    :data:`CHECKPOINT_INTERVAL` from ``scored_from``, and the segment's end). More
+    readings leave fewer twins, so the highest twin peak found at a later checkpoint is a
+    twin of every earlier one too (and the lowest likewise): each side is carried back
+    to the earlier checkpoints where the search found less."""
     if scenario.effects:
         raise ValueError(f"{scenario.name}: twins are searched on runs without effects")
     config = scenario.config()
@@ -251,6 +254,7 @@ def run_floor(
         begin = max(seg.start, scored_from)
         checkpoints = [*np.arange(begin + CHECKPOINT_INTERVAL, seg.end, CHECKPOINT_INTERVAL)]
         previous = begin - 1e-9
+        found: list[tuple[NDArray[np.bool_], float, float]] = []
         for checkpoint in [*checkpoints, seg.end]:
             seen = (t >= seg.start) & (t <= checkpoint) & (s_true > 0.0)
             here = (stamps > previous) & (stamps <= checkpoint) & (stamps >= begin)
@@ -258,8 +262,12 @@ def run_floor(
             if not seen.any() or not here.any():
                 continue
             twins = twin_range(seg.surface, stiffness, speed, s_true[seen], variance[seen])
-            floor[here] = information_floor(twins.low, twins.high)
-            sigma[here] = sigma_floor(twins.low, twins.high)
+            found.append((here, twins.low, twins.high))
             if twins.high < IDENTIFIED and -twins.low < IDENTIFIED:
                 break  # more readings cannot widen it: the rest stays 0
+        low = high = 0.0
+        for here, later_low, later_high in reversed(found):
+            low, high = min(low, later_low), max(high, later_high)
+            floor[here] = information_floor(low, high)
+            sigma[here] = sigma_floor(low, high)
     return RunFloors(floor, sigma)
