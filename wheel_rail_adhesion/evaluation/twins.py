@@ -66,6 +66,9 @@ new surface has settled [-] (the layer between the surfaces is gone)."""
 MAX_READINGS = 300
 """Readings the chi^2 sums over at most [-]: beyond, every k-th carries the weights of the
 k it stands for (the creepage moves smoothly between readings 20 ms apart)."""
+INSIDE = 0.01
+"""Share of the parameter box's width [-]: a surface within it of a bound (Polach's dry
+k_A = 1) is searched from a start this far inside too, where the search can move."""
 _LOWER = np.array([b[0] for b in TWIN_BOUNDS.values()])
 _SPAN = np.array([b[1] - b[0] for b in TWIN_BOUNDS.values()])
 _PEAK_GRID = np.geomspace(1e-4, 0.5, 300)
@@ -146,21 +149,28 @@ def twin_range(
         {"type": "ineq", "fun": lambda x: theta(x)[3] - theta(x)[4]},  # k_S <= k_A
     )
     start = np.clip((truth - _LOWER) / _SPAN, 0.0, 1.0)
+    starts = [start]
+    if np.any(np.minimum(start, 1.0 - start) < INSIDE):  # a corner of the box: SLSQP's
+        starts.append(np.clip(start, INSIDE, 1.0 - INSIDE))  # steps stall there
     extremes = []
     for sign in (-1.0, 1.0):
-        found = minimize(
-            lambda x, sign=sign: -sign * peak(theta(x), stiffness_ratio, speed) / own,
-            start,
-            method="SLSQP",
-            bounds=[(0.0, 1.0)] * len(TWIN_PARAMETERS),
-            constraints=constraints,
-            options={"maxiter": 200, "ftol": 1e-10},
-        )
-        x = found.x
-        feasible = chi2(x) <= INDISTINGUISHABLE_CHI2 * 1.01 and theta(x)[4] <= theta(x)[3] + 1e-9
-        if not feasible:  # the search left the twins: keep the surface itself (no range)
-            x = start
-        extremes.append((peak(theta(x), stiffness_ratio, speed) / own - 1.0, theta(x)))
+        best = (0.0, truth)
+        for x0 in starts:
+            found = minimize(
+                lambda x, sign=sign: -sign * peak(theta(x), stiffness_ratio, speed) / own,
+                x0,
+                method="SLSQP",
+                bounds=[(0.0, 1.0)] * len(TWIN_PARAMETERS),
+                constraints=constraints,
+                options={"maxiter": 200, "ftol": 1e-10},
+            )
+            x = found.x
+            if chi2(x) > INDISTINGUISHABLE_CHI2 * 1.01 or theta(x)[4] > theta(x)[3] + 1e-9:
+                continue  # the search left the twins
+            move = peak(theta(x), stiffness_ratio, speed) / own - 1.0
+            if sign * move > sign * best[0]:
+                best = (move, theta(x))
+        extremes.append(best)
     (low, lowest), (high, highest) = extremes
     return TwinRange(
         min(low, 0.0),
