@@ -54,7 +54,8 @@ def test_demonstrated_adhesion_restarts_at_another_speed_and_when_not_transmitte
 
 def test_the_rising_branch_below_the_bound_does_not_restart_it() -> None:
     """A slip controller backing off below the bound's creepage sees the rising branch
-    transmit less by its slope; only a shortfall from the bound's creepage on restarts."""
+    transmit less by its slope; only a shortfall from the bound's creepage on restarts
+    (around a bracketed peak, below it too: the next test)."""
     d = DemonstratedAdhesion(LOAD)
     for i in range(5):
         d.add(measurement(0.02 * i, 0.0035, 0.17))
@@ -65,6 +66,18 @@ def test_the_rising_branch_below_the_bound_does_not_restart_it() -> None:
     for i in range(5):  # back at the bound's creepage, 10 % short: no longer transmitted
         d.add(measurement(0.5 + 0.02 * i, 0.0035, 0.153))
     assert d.value == pytest.approx(0.153 - 2 * SIGMA_MU)
+
+
+def test_below_a_bracketed_peak_a_shortfall_restarts_the_bound() -> None:
+    """Around a bracketed peak the curve is flat within the revisit band: a revisit 10 %
+    short below the peak's creepage means the rails no longer transmit it."""
+    d = DemonstratedAdhesion(LOAD)
+    for i, (s, mu) in enumerate([(0.01, 0.30)] * 3 + [(0.02, 0.40)] * 5 + [(0.04, 0.35)] * 3):
+        d.add(measurement(0.02 * i, s, mu))  # up to the peak and past it: bracketed
+    assert d.bracketed
+    for i in range(5):  # back below the peak's creepage (within the band), 10 % short
+        d.add(measurement(0.5 + 0.02 * i, 0.018, 0.36))
+    assert d.value == pytest.approx(0.36 - 2 * SIGMA_MU)
 
 
 def _held(d: DemonstratedAdhesion, s: float, mu: float, t0: float, duration: float) -> None:

@@ -44,15 +44,17 @@ and 1.0 changes nothing more."""
 REVISIT_BAND = 1.25
 """Creepages within this factor of the one where the bound was shown revisit it [-]."""
 REVISIT_SHORTFALL = 0.03
-"""Relative shortfall below the bound that, at a revisited creepage no smaller than the
-bound's (up to :data:`REVISIT_BAND` times it), means the rails no longer transmit it [-]:
-Polach's dry and wet curves stay within ~2.5 % of their peak over s_opt/1.25 ... 1.25
-s_opt on the bundled rig, and a curve still rising at the bound's creepage transmits more
-beyond it. Below it the rising branch falls short by its slope (a slip controller backing
-off from 0.0035 to 0.0027 on a wet surface whose peak lies at 0.0125: 20 % short), which
-counted so cost the run after the change its bound, every 0.1-0.5 s, and left the model
-re-opened on the lowest readings (the dry-to-wet slip control held low T57: a limit of
-0.09 published at a truth of 0.26 against the bound of 0.17 the rails showed)."""
+"""Relative shortfall below the bound that, at a revisited creepage, means the rails no
+longer transmit it [-]: Polach's dry and wet curves stay within ~2.5 % of their peak over
+s_opt/1.25 ... 1.25 s_opt on the bundled rig, and a curve still rising at the bound's
+creepage transmits more beyond it. So it counts over the whole revisit band where the bound
+lies at the peak (bracketed) or beyond it (risen past a bracketed peak: a cleaned surface
+taking the water back as the wheel comes down falls short below it), and otherwise only
+from the bound's creepage up: below a bound on the rising branch the curve falls short by
+its slope (a slip controller backing off from 0.0035 to 0.0027 on a wet surface whose peak
+lies at 0.0125: 20 % short), which counted so cost the dry-to-wet slip control held low
+T57 its bound every 0.1-0.5 s and left the model re-opened on the lowest readings (a limit
+of 0.09 published at a truth of 0.26, against the 0.17 the rails had shown)."""
 HEAT_TIME_CONSTANT = 2.0
 """Time constant of the contact's heat state [s]: a first-order lag of the frictional
 power per contact, the lumped running-band temperature rise, which follows the power a
@@ -271,9 +273,12 @@ class DemonstratedAdhesion:
             self._risen_beyond = False  # down past the new peak: the rails fell short of it
         if self._creepage / REVISIT_BAND <= s <= self._creepage * REVISIT_BAND:
             short = abs(m.adhesion) + DEMONSTRATION_SIGMAS * sigma
-            # below the bound's creepage a curve still rising there transmits less by its
-            # slope: a shortfall counts only from the bound's creepage on
-            short_of_bound = s >= self._creepage and short < (1.0 - REVISIT_SHORTFALL) * self.value
+            # below a bound on a curve still rising there it transmits less by its slope: a
+            # shortfall counts there only where the bound lies at the peak (bracketed) or
+            # beyond it (risen past a bracketed peak), else from the bound's creepage on
+            at_or_past_peak = self.bracketed or self._risen_beyond
+            counts = at_or_past_peak or s >= self._creepage
+            short_of_bound = counts and short < (1.0 - REVISIT_SHORTFALL) * self.value
             self._short_run = self._short_run + 1 if short_of_bound else 0
             risen = (
                 abs(m.adhesion) - DEMONSTRATION_SIGMAS * sigma > (1.0 + RECOVERY_MIN) * self.value
