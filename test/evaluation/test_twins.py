@@ -18,7 +18,7 @@ from wheel_rail_adhesion.evaluation.twins import (
     run_floor,
     twin_range,
 )
-from wheel_rail_adhesion.physics.polach import PolachModel
+from wheel_rail_adhesion.physics.contact import ContactPatch
 from wheel_rail_adhesion.sim.scenarios import BUNDLED_RIG
 from wheel_rail_adhesion.sim.simulate import recording_samples
 from wheel_rail_adhesion.sim.simulator import build_contact, simulate
@@ -31,16 +31,14 @@ WET = 1.0  # the layer of a fully wet band [-]
 
 def _rig_contact(surface: SurfaceCondition) -> RigContact:
     """The simulator's own contact on the bundled rig, wet band of ``surface``."""
-    from wheel_rail_adhesion.physics.contact import ContactPatch
-
     rig = BUNDLED_RIG
     patch = ContactPatch(rig.contact_semi_axis_a, rig.contact_semi_axis_b, rig.normal_load)
     return RigContact(patch, surface, surface)
 
 
-def _stiffness() -> float:
-    """Polach's eps per |s|/f on the bundled rig's contact [-]."""
-    return PolachModel(_rig_contact(POLACH_WET).patch).stiffness_ratio
+def _patch() -> ContactPatch:
+    """The bundled rig's contact patch."""
+    return _rig_contact(POLACH_WET).patch
 
 
 def _optimal_creepage(surface: SurfaceCondition) -> float:
@@ -50,7 +48,7 @@ def _optimal_creepage(surface: SurfaceCondition) -> float:
 def test_a_curve_shown_past_its_peak_has_no_twin_with_another_peak() -> None:
     s_opt = _optimal_creepage(POLACH_WET)
     sweep = np.linspace(1e-4, 3.0 * s_opt, 600)  # a sweep through the peak and beyond
-    twins = twin_range(POLACH_WET, _stiffness(), SPEED, sweep, np.full(sweep.size, NOISE**2))
+    twins = twin_range(POLACH_WET, _patch(), SPEED, sweep, np.full(sweep.size, NOISE**2))
     assert -2e-3 < twins.low <= 0.0 <= twins.high < 2e-3
 
 
@@ -62,7 +60,7 @@ def test_readings_held_well_below_the_peak_leave_twins_with_another_peak() -> No
     s_opt = _optimal_creepage(POLACH_WET)
     held = np.r_[np.linspace(1e-4, 0.25 * s_opt, 100), np.full(900, 0.25 * s_opt)]
     variance = np.full(held.size, NOISE**2)
-    twins = twin_range(POLACH_WET, _stiffness(), SPEED, held, variance)
+    twins = twin_range(POLACH_WET, _patch(), SPEED, held, variance)
     assert twins.high > 0.10
     law = {k: twins.highest[k] for k in ("mu0", "A", "B")}
     twin = SurfaceCondition("polach_exponential", law, twins.highest["k_A"], twins.highest["k_S"])
@@ -119,10 +117,10 @@ def test_a_run_held_low_has_a_twin_run_the_estimator_cannot_tell_from_it() -> No
     assert np.nanmedian(floors.error) > 0.05
     assert np.nanmedian(floors.sigma) > np.nanmedian(floors.error) / 2.0
 
-    stiffness = PolachModel(build_contact(config).patch).stiffness_ratio
+    patch = build_contact(config).patch
     s_true = np.abs(np.interp(stamps, truth["t"], truth["s"]))  # every reading of the run
     var = np.array([m.adhesion_var for m in readings])
-    twins = twin_range(config.contaminated, stiffness, config.speed.initial, s_true, var)
+    twins = twin_range(config.contaminated, patch, config.speed.initial, s_true, var)
     law = {k: twins.highest[k] for k in ("mu0", "A", "B")}
     twin = SurfaceCondition("polach_exponential", law, twins.highest["k_A"], twins.highest["k_S"])
     twin_config = replace(config, contaminated=twin)  # the band is wet throughout

@@ -32,7 +32,7 @@ from wheel_rail_adhesion.evaluation.matrix import MatrixScenario
 from wheel_rail_adhesion.evaluation.metrics import (
     EXCITATION_FRACTION,
     RunMetrics,
-    excitation,
+    excited_at,
     score_run,
     verdict,
 )
@@ -171,7 +171,7 @@ def information_floors(
     truth: dict[str, np.ndarray],
     estimates: list[Any],
 ) -> tuple[float, float]:
-    """Medians over the scored estimates (:func:`~.metrics.excitation`) of the error no
+    """Medians over the scored estimates (:func:`~.metrics.excited_at`) of the error no
     estimator can avoid on the run or a twin of its surface, and of the smallest sigma
     that holds the run's and its extreme twins' peaks [-, of the limit]
     (:func:`~wheel_rail_adhesion.evaluation.twins.run_floor`, on the default estimator's
@@ -179,11 +179,7 @@ def information_floors(
     from wheel_rail_adhesion.evaluation.twins import run_floor
 
     stamps = np.array([e.stamp for e in estimates], dtype=float)
-    excited = excitation(
-        np.interp(stamps, truth["t"], truth["s"]),
-        np.interp(stamps, truth["t"], truth["s_opt"]),
-        scenario.excitation_fraction,
-    )
+    excited = excited_at(stamps, truth, scenario.excitation_fraction)
     if not excited.any():
         return float("nan"), float("nan")
     axle = scenario.config().rig.axles[0]

@@ -90,6 +90,18 @@ def excitation(
     return np.maximum.accumulate(first) if first.size else first
 
 
+def excited_at(
+    stamps: Array, truth: dict[str, Array], fraction: float = EXCITATION_FRACTION
+) -> NDArray[np.bool_]:
+    """:func:`excitation` at ``stamps`` [s], the truth (columns t, s, s_opt) interpolated
+    there: which estimates the scores count."""
+    return excitation(
+        np.interp(stamps, truth["t"], truth["s"]),
+        np.interp(stamps, truth["t"], truth["s_opt"]),
+        fraction,
+    )
+
+
 def score_run(
     stamps: Array,
     limit: Array,
@@ -115,7 +127,7 @@ def score_run(
         return np.interp(t, truth["t"], truth[column])
 
     true_limit = np.abs(at("mu_max"))
-    excited = excitation(at("s"), at("s_opt"), excitation_fraction)
+    excited = excited_at(t, truth, excitation_fraction)
     error = est - true_limit
     relative = np.abs(error) / true_limit
     follow = follow_time(t, relative, change_stamps)

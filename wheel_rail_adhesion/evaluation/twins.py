@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,10 +36,9 @@ from scipy.optimize import minimize, minimize_scalar
 
 from wheel_rail_adhesion.estimation.measurement import AdhesionMeasurement
 from wheel_rail_adhesion.evaluation.matrix import MatrixScenario
-from wheel_rail_adhesion.physics.friction_laws import make_friction_law
-from wheel_rail_adhesion.physics.polach import PolachModel, polach_adhesion
-from wheel_rail_adhesion.sim.simulator import build_contact
-from wheel_rail_adhesion.sim.true_contact import SurfaceCondition
+from wheel_rail_adhesion.physics.contact import ContactPatch
+from wheel_rail_adhesion.sim.simulator import SimulationConfig, build_contact
+from wheel_rail_adhesion.sim.true_contact import RigContact, SurfaceCondition
 
 Array = NDArray[np.float64]
 
@@ -93,25 +93,39 @@ def surface_vector(surface: SurfaceCondition) -> Array:
     return np.array([values[name] for name in TWIN_PARAMETERS], dtype=float)
 
 
-def curve(theta: Array, stiffness_ratio: float, creepage: Array, speed: float) -> Array:
-    """|mu| [-] of the surface ``theta`` at |s| ``creepage`` [-] and speed [m/s]: Polach
-    (2005) with the exponential law f = mu0((1 - A) exp(-B w) + A), w = |s| V."""
+def twin_surface(theta: Array) -> SurfaceCondition:
+    """The surface of parameters ``theta`` (:data:`TWIN_PARAMETERS` order)."""
     mu0, a, b, k_a, k_s = (float(x) for x in theta)
-    law = make_friction_law("polach_exponential", mu0=mu0, A=a, B=b)
-    friction = law.evaluate(creepage * speed, speed)
-    return np.asarray(polach_adhesion(creepage, friction, stiffness_ratio, k_a, k_s), float)
+    return SurfaceCondition("polach_exponential", {"mu0": mu0, "A": a, "B": b}, k_a, k_s)
 
 
-def peak(theta: Array, stiffness_ratio: float, speed: float) -> float:
+def curve(theta: Array, patch: ContactPatch, creepage: Array, speed: float) -> Array:
+    """|mu| [-] of the surface ``theta`` at |s| ``creepage`` [-] and speed [m/s] on
+    ``patch``: the simulator's own contact (:class:`~wheel_rail_adhesion.sim.true_contact.
+    RigContact`, the band covered by the one surface), Polach (2005) with the exponential
+    law."""
+    return _contact(tuple(float(x) for x in theta), patch).adhesion(creepage, speed, 1.0)
+
+
+@lru_cache(maxsize=64)
+def _contact(theta: tuple[float, ...], patch: ContactPatch) -> RigContact:
+    """The contact of one twin, built once per parameter set (the search evaluates each
+    set's curve many times: the readings, the peak's grid and its scalar search; building
+    the contact's laws costs three evaluations)."""
+    surface = twin_surface(np.array(theta))
+    return RigContact(patch, surface, surface)
+
+
+def peak(theta: Array, patch: ContactPatch, speed: float) -> float:
     """The curve's maximum over 1e-4 <= |s| <= 0.5 [-]: a log grid, then a bounded scalar
     search between the grid's neighbours of its best point (smooth in ``theta``, as the
     search's finite differences need)."""
-    grid = curve(theta, stiffness_ratio, _PEAK_GRID, speed)
+    grid = curve(theta, patch, _PEAK_GRID, speed)
     i = int(np.argmax(grid))
     lo, hi = _PEAK_GRID[max(i - 1, 0)], _PEAK_GRID[min(i + 1, _PEAK_GRID.size - 1)]
 
     def negative(log_s: float) -> float:
-        return -float(curve(theta, stiffness_ratio, np.array([math.exp(log_s)]), speed)[0])
+        return -float(curve(theta, patch, np.array([math.exp(log_s)]), speed)[0])
 
     found = minimize_scalar(
         negative, bounds=(math.log(lo), math.log(hi)), method="bounded", options={"xatol": 1e-7}
@@ -121,28 +135,27 @@ def peak(theta: Array, stiffness_ratio: float, speed: float) -> float:
 
 def twin_range(
     surface: SurfaceCondition,
-    stiffness_ratio: float,
+    patch: ContactPatch,
     speed: float,
     creepage: Array,
     variance: Array,
 ) -> TwinRange:
     """The twins of ``surface`` seen at |s| ``creepage`` [-] with adhesion ``variance``
-    [-^2] per reading, at ``speed`` [m/s]; ``stiffness_ratio``: the contact's (Polach's
-    eps = ratio |s| / f)."""
+    [-^2] per reading, at ``speed`` [m/s], on the rig's contact ``patch``."""
     truth = surface_vector(surface)
     s = np.abs(np.asarray(creepage, dtype=float))
     weight = 1.0 / np.asarray(variance, dtype=float)
     if s.size > MAX_READINGS:  # every k-th reading, weighted k times: chi^2 of a smooth path
         k = math.ceil(s.size / MAX_READINGS)
         s, weight = s[::k], np.add.reduceat(weight, np.arange(0, weight.size, k))
-    shown = curve(truth, stiffness_ratio, s, speed)
-    own = peak(truth, stiffness_ratio, speed)
+    shown = curve(truth, patch, s, speed)
+    own = peak(truth, patch, speed)
 
     def theta(x: Array) -> Array:
         return _LOWER + x * _SPAN
 
     def chi2(x: Array) -> float:
-        return float(np.sum((curve(theta(x), stiffness_ratio, s, speed) - shown) ** 2 * weight))
+        return float(np.sum((curve(theta(x), patch, s, speed) - shown) ** 2 * weight))
 
     constraints = (
         {"type": "ineq", "fun": lambda x: INDISTINGUISHABLE_CHI2 - chi2(x)},
@@ -157,7 +170,7 @@ def twin_range(
         best = (0.0, truth)
         for x0 in starts:
             found = minimize(
-                lambda x, sign=sign: -sign * peak(theta(x), stiffness_ratio, speed) / own,
+                lambda x, sign=sign: -sign * peak(theta(x), patch, speed) / own,
                 x0,
                 method="SLSQP",
                 bounds=[(0.0, 1.0)] * len(TWIN_PARAMETERS),
@@ -167,7 +180,7 @@ def twin_range(
             x = found.x
             if chi2(x) > INDISTINGUISHABLE_CHI2 * 1.01 or theta(x)[4] > theta(x)[3] + 1e-9:
                 continue  # the search left the twins
-            move = peak(theta(x), stiffness_ratio, speed) / own - 1.0
+            move = peak(theta(x), patch, speed) / own - 1.0
             if sign * move > sign * best[0]:
                 best = (move, theta(x))
         extremes.append(best)
@@ -205,12 +218,13 @@ class Segment:
     end: float
 
 
-def segments(scenario: MatrixScenario, truth: Mapping[str, Array]) -> list[Segment]:
+def segments(
+    scenario: MatrixScenario, config: SimulationConfig, truth: Mapping[str, Array]
+) -> list[Segment]:
     """The run's stationary surfaces: the first until the change, the second from when the
     true limit first comes within :data:`SETTLED` of its median after the change (the
     layer follows the supply at once without the cleaning effect; the whole run without a
-    change)."""
-    config = scenario.config()
+    change); ``config``: the scenario's."""
     clock, end = float(truth["t"][0]), float(truth["t"][-1])
     first, _, second = scenario.surface.partition("_to_")
     surfaces = {"dry": config.clean, "wet": config.contaminated}
@@ -253,14 +267,14 @@ def run_floor(
     if scenario.effects:
         raise ValueError(f"{scenario.name}: twins are searched on runs without effects")
     config = scenario.config()
-    stiffness = PolachModel(build_contact(config).patch).stiffness_ratio
+    patch = build_contact(config).patch
     speed = config.speed.initial
     t = np.array([m.stamp for m in readings])
     s_true = np.abs(np.interp(t, truth["t"], truth["s"]))  # the creepage, not its noise
     variance = np.array([m.adhesion_var for m in readings])
     floor = np.where(stamps >= scored_from, 0.0, np.nan)
     sigma = floor.copy()
-    for seg in segments(scenario, truth):
+    for seg in segments(scenario, config, truth):
         begin = max(seg.start, scored_from)
         checkpoints = [*np.arange(begin + CHECKPOINT_INTERVAL, seg.end, CHECKPOINT_INTERVAL)]
         previous = begin - 1e-9
@@ -271,7 +285,7 @@ def run_floor(
             previous = checkpoint
             if not seen.any() or not here.any():
                 continue
-            twins = twin_range(seg.surface, stiffness, speed, s_true[seen], variance[seen])
+            twins = twin_range(seg.surface, patch, speed, s_true[seen], variance[seen])
             found.append((here, twins.low, twins.high))
             if twins.high < IDENTIFIED and -twins.low < IDENTIFIED:
                 break  # more readings cannot widen it: the rest stays 0
